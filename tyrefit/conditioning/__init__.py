@@ -12,9 +12,11 @@
    down passes averaged (:mod:`~tyrefit.conditioning.binning`).
 
 The result, :class:`ConditionedData`, holds the conditioned rows (native frame plus
-``segment`` and ``segment_class``), the segment table with why each segment was kept or
-dropped, the levels found, and writers for both. :mod:`~tyrefit.conditioning.stages`
-turns it into the list of fit stages the data can feed.
+``segment``, ``segment_class`` and the held level of each level channel,
+:data:`~tyrefit.conditioning.levels.LEVEL_COLUMNS`), the segment table with why each
+segment was kept or dropped, the levels found, and writers for both.
+:mod:`~tyrefit.conditioning.stages` turns it into the list of fit stages the data can
+feed.
 """
 
 from __future__ import annotations
@@ -30,7 +32,13 @@ import pandas as pd
 
 from tyrefit.conditioning.binning import bin_sweeps
 from tyrefit.conditioning.filters import lowpass, outlier_mask
-from tyrefit.conditioning.levels import LEVEL_CHANNELS, ChannelLevels, detect_levels
+from tyrefit.conditioning.levels import (
+    LEVEL_CHANNELS,
+    LEVEL_COLUMNS,
+    ChannelLevels,
+    detect_levels,
+    held_level_count,
+)
 from tyrefit.conditioning.offsets import OFFSET_CHANNELS, Offset, estimate_offsets
 from tyrefit.conditioning.offsets import remove_offsets as subtract_offsets
 from tyrefit.conditioning.segments import (
@@ -50,6 +58,7 @@ from tyrefit.io.atomic import atomic_open
 from tyrefit.io.measurements import Measurement, write_measurements
 
 __all__ = [
+    "LEVEL_COLUMNS",
     "SEGMENT_CLASSES",
     "STAGES",
     "ChannelLevels",
@@ -58,6 +67,7 @@ __all__ = [
     "SegmentationSettings",
     "StageQualification",
     "condition",
+    "held_level_count",
     "qualify_stages",
     "stage_rows",
     "suggest_nominals",
@@ -74,8 +84,10 @@ FILTERED_CHANNELS = ("fz", "fx", "fy", "mx", "my", "mz", "alpha", "kappa", "gamm
 class ConditionedData:
     """A conditioned measurement.
 
-    ``data``: the conditioned rows (native frame; ``segment`` id and ``segment_class``
-    columns; binned rows also ``n_avg`` and, per pass, ``pass``). ``segments``: one row
+    ``data``: the conditioned rows (native frame; ``segment`` id, ``segment_class`` and
+    ``fz_level``, ``gamma_level``, ``p_level``, ``vx_level``: the held level [SI] of the
+    row's segment, NaN between levels; binned rows also ``n_avg`` and, per pass,
+    ``pass``). ``segments``: one row
     per segment (id, class, start/stop time [s], row_start/row_stop in the source rows,
     n, n_dropped, n_outliers, levels of fz/gamma/p/vx [SI], slip ranges, kept, reason).
     ``levels``: the held levels per channel. ``offsets``: load-cell offsets removed.
@@ -197,7 +209,8 @@ def condition(
                                 settings)
     table = _map_rows(table, source_rows, frame.shape[0])
     table["n_dropped"] = _count_in(table, dropped_t)
-    work = work.assign(segment=labels, segment_class=class_column(table, labels))
+    work = work.assign(segment=labels, segment_class=class_column(table, labels),
+                       **level_columns(table, labels))
 
     keep = np.ones(work.shape[0], dtype=bool)
     n_outliers = np.zeros(len(table), dtype=np.int64)
@@ -258,6 +271,13 @@ def select_rows(frame: pd.DataFrame, mask: np.ndarray) -> pd.DataFrame:
         else:
             columns[name] = column.take(index).reset_index(drop=True)
     return pd.DataFrame(columns, copy=False)
+
+
+def level_columns(table: pd.DataFrame, labels: np.ndarray) -> dict[str, np.ndarray]:
+    """The :data:`LEVEL_COLUMNS` of every row: its segment's held level [SI] of each
+    level channel (NaN between levels, or without the channel)."""
+    return {column: table[name].to_numpy(dtype=np.float64)[labels]
+            for name, column in LEVEL_COLUMNS.items()}
 
 
 def class_column(table: pd.DataFrame, labels: np.ndarray) -> pd.Categorical:

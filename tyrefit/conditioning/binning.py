@@ -11,7 +11,8 @@ segment table's ``swept`` column), and every numeric channel is averaged per bin
   binned on its own, so the up and down curves stay apart.
 
 Rows of other classes (free rolling, steps) are passed through unbinned. Binned rows
-carry ``n_avg``, the number of samples averaged.
+carry ``n_avg``, the number of samples averaged, and the held-level columns
+(:data:`~tyrefit.conditioning.levels.LEVEL_COLUMNS`) of their segment unchanged.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import numpy as np
 import pandas as pd
 
 from tyrefit.conditioning.filters import moving_average, window_samples
+from tyrefit.conditioning.levels import LEVEL_COLUMNS
 from tyrefit.conditioning.segments import SWEEP_CLASSES
 from tyrefit.errors import InputError
 
@@ -73,6 +75,8 @@ def bin_sweeps(
                                    if c in sweeps.columns])
     grouped = numeric.groupby(keys, sort=True)
     binned = grouped.mean()
+    held = [c for c in LEVEL_COLUMNS.values() if c in numeric.columns]
+    binned[held] = grouped[held].first()     # exactly the segment's level, not a mean
     binned["n_avg"] = grouped.size().to_numpy()
     binned = binned.reset_index(drop=True)
     if not average_passes:
