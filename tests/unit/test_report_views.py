@@ -74,3 +74,39 @@ def test_thinning_keeps_the_ends_and_says_what_it_left_out():
 
 def test_envelopes_need_combined_slip():
     assert envelope_panels(_frame().assign(fx=0.0)) == []
+
+
+def _fsae_sweeps(loads, medians, levels=True) -> pd.DataFrame:
+    """Slip-angle sweeps, one segment per load: drifting rows around ``medians`` [N]; with
+    ``levels`` the conditioning's held level of each segment (``loads``) as a column."""
+    rng = np.random.default_rng(1)
+    parts = []
+    for segment, (level, median) in enumerate(zip(loads, medians, strict=True)):
+        alpha = np.radians(np.linspace(-10, 10, 21))
+        fz = median * (1 - 0.05 * (alpha / alpha.max()) ** 2) + rng.normal(0, 3, alpha.size)
+        part = pd.DataFrame({"fz": fz, "alpha": alpha, "kappa": 0.0, "gamma": 0.0,
+                             "fy": -fz * np.tanh(8 * alpha), "segment": segment,
+                             "segment_class": "alpha_sweep"})
+        if levels:
+            part = part.assign(fz_level=level, gamma_level=0.0, p_level=np.nan,
+                               vx_level=np.nan)
+        parts.append(part)
+    return pd.concat(parts, ignore_index=True)
+
+
+def test_panels_follow_the_held_levels_676_893_1118_n_are_three():
+    loads = (676.0, 893.0, 1118.0, 893.0)
+    found = panels(_fsae_sweeps(loads, loads), VIEWS["fy"])
+    assert [p.condition["fz"] for p in found] == [676.0, 893.0, 1118.0]
+    assert [p.rows["segment"].nunique() for p in found] == [1, 2, 1]
+    assert found[1].label == "Fz = 0.893 kN · γ = 0°"
+
+
+def test_drift_does_not_split_a_held_level_and_frames_without_levels_fall_back():
+    loads, medians = (1000.0, 1000.0, 1500.0), (950.0, 1065.0, 1490.0)
+    held = panels(_fsae_sweeps(loads, medians), VIEWS["fy"])
+    assert [p.condition["fz"] for p in held] == [1000.0, 1500.0]
+    loose = panels(_fsae_sweeps(loads, medians, levels=False), VIEWS["fy"])
+    assert len(loose) == 3                       # medians 115 N apart: two conditions
+    assert len(panels(_fsae_sweeps((676.0, 893.0, 1118.0), (676.0, 893.0, 1118.0),
+                                   levels=False), VIEWS["fy"])) == 3

@@ -3,10 +3,14 @@
 A :class:`View` says against what a channel is plotted and from which conditioned
 segments (``fy`` against ``alpha`` from the slip-angle sweeps at free rolling, ``rl``
 against ``fz`` at free rolling, ...). :func:`panels` splits a view's points into one
-:class:`Panel` per held condition — load, camber, pressure, speed — by clustering the
-segments' median conditions, and gives every panel the inputs of its model curve: the
-plotted variable on a fine grid over the panel's range, every other input at the panel's
-median. :func:`envelope_panels` does the same for the combined-slip envelopes (Fy
+:class:`Panel` per held condition — load, camber, pressure, speed — by the held levels
+the conditioning found (the ``*_level`` columns,
+:data:`tyrefit.conditioning.levels.LEVEL_COLUMNS`: the one level detector), and gives
+every panel the inputs of its model curve: the plotted variable on a fine grid over the
+panel's range, every other input at the panel's median. Frames without level columns
+(or segments between levels) are grouped by their segments' median conditions at the
+detector's resolution (:func:`tyrefit.conditioning.levels.same_level_ids`).
+:func:`envelope_panels` does the same for the combined-slip envelopes (Fy
 against Fx along the slip-ratio sweeps, one line per slip angle). No plotting here.
 """
 
@@ -19,13 +23,19 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from tyrefit.conditioning.levels import (
+    DEFAULT_TOLERANCES,
+    LEVEL_CHANNELS,
+    LEVEL_COLUMNS,
+    same_level_ids,
+)
 from tyrefit.conventions import INPUT_CHANNELS
-from tyrefit.fit.data import LEVEL_TOLERANCE
 
 #: the held conditions that make panels
-HELD = ("fz", "gamma", "p", "vx")
-#: two segments hold the same condition when their medians differ by less than this [SI]
-CLUSTER_TOLERANCE = {k: 2.0 * v for k, v in LEVEL_TOLERANCE.items()}
+HELD = LEVEL_CHANNELS
+#: two held conditions are one when they differ by less than this [SI] (the level
+#: detector's absolute resolution)
+CLUSTER_TOLERANCE = {name: absolute for name, (absolute, _) in DEFAULT_TOLERANCES.items()}
 #: two slip-ratio sweeps of an envelope share a line when their slip angles differ less
 ALPHA_TOLERANCE = math.radians(1.0)
 #: points of each model curve
@@ -151,19 +161,38 @@ def _segment_conditions(rows: pd.DataFrame, held: Sequence[str]) -> pd.DataFrame
     return rows.groupby("segment")[present].median()
 
 
+def _condition_keys(rows: pd.DataFrame, held: Sequence[str]
+                    ) -> tuple[pd.DataFrame, np.ndarray]:
+    """Per segment of ``rows``: its held condition [SI] (the held level where the
+    conditioning found one, else the segment's median) and one group id per channel."""
+    present = [h for h in held if h in rows]
+    level_names = [LEVEL_COLUMNS[h] for h in present if LEVEL_COLUMNS[h] in rows]
+    by_segment = rows.groupby("segment")
+    table = by_segment[present].median()
+    levels = by_segment[level_names].first()
+    keys = np.zeros((len(table), len(present)), dtype=np.int64)
+    for j, name in enumerate(present):
+        level = (levels[LEVEL_COLUMNS[name]].to_numpy(dtype=float)
+                 if LEVEL_COLUMNS[name] in levels else np.full(len(table), np.nan))
+        held_ids = same_level_ids(level, name)
+        loose = held_ids < 0
+        median_ids = same_level_ids(np.where(loose, table[name].to_numpy(dtype=float),
+                                             np.nan), name)
+        keys[:, j] = np.where(loose, held_ids.max(initial=-1) + 1 + median_ids, held_ids)
+        table[name] = np.where(loose, table[name].to_numpy(dtype=float), level)
+    return table, keys
+
+
 def _grouped(rows: pd.DataFrame, held: Sequence[str]) -> list[tuple[dict[str, float],
                                                                      pd.DataFrame]]:
-    """``rows`` split by clustered segment conditions → (condition, rows), sorted."""
-    table = _segment_conditions(rows, held)
-    if table.empty:
+    """``rows`` split by held condition → (condition [SI], rows), sorted by condition."""
+    if rows.empty:
         return []
-    keys = np.zeros((len(table), 0), dtype=np.int64)
-    for name in table.columns:
-        ids = clusters(table[name].to_numpy(dtype=float), CLUSTER_TOLERANCE[name])
-        keys = np.column_stack([keys, ids])
+    table, keys = _condition_keys(rows, held)
+    segment_key = pd.Series(list(map(tuple, keys)), index=table.index)
     out = []
-    for key in sorted({tuple(k) for k in keys}):
-        segments = table.index[np.all(keys == np.array(key), axis=1)]
+    for key in sorted(set(segment_key)):
+        segments = table.index[(segment_key == key).to_numpy()]
         part = rows.loc[rows["segment"].isin(segments)]
         condition = {name: float(table.loc[segments, name].median()) for name in table.columns}
         out.append((condition, part))
