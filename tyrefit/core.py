@@ -6,7 +6,7 @@ All arrays are 1-D float64, one operating point per element, ISO-W, SI, radians
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
@@ -159,6 +159,20 @@ class TyreOutputs(Mapping[str, np.ndarray]):
         return pd.DataFrame(self._data)
 
 
+def select_outputs(out: TyreOutputs, outputs: Sequence[str] | None) -> TyreOutputs:
+    """``out`` restricted to the channels ``outputs`` (all of ``out`` when None; an
+    unknown name is an :class:`InputError` with a "did you mean" hint)."""
+    if outputs is None:
+        return out
+    if isinstance(outputs, str):
+        outputs = (outputs,)
+    missing = [name for name in outputs if name not in out]
+    if missing:
+        raise InputError(f"no output '{missing[0]}'",
+                         hint=did_you_mean(missing[0], list(out)) or None)
+    return TyreOutputs({name: out[name] for name in outputs}, out.diagnostics)
+
+
 @dataclass(frozen=True)
 class ModelOption:
     """A categorical/boolean evaluation option of a model (not a fitted parameter)."""
@@ -180,9 +194,12 @@ class TyreModel(Protocol):
     options: Mapping[str, ModelOption]
 
     def evaluate(
-        self, inputs: TyreInputs, params: ParameterSet, **options: Any
+        self, inputs: TyreInputs, params: ParameterSet,
+        outputs: Sequence[str] | None = None, **options: Any
     ) -> TyreOutputs:
-        """Steady-state forces and moments at the operating points."""
+        """Steady-state forces and moments at the operating points: every output, or
+        at least the channels named in ``outputs`` (computing only what they need, where
+        the model can; :func:`select_outputs`)."""
         ...
 
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +54,7 @@ class Tyre:
         p: Any = None,
         omega: Any = None,
         curvature: Any = None,
+        outputs: Sequence[str] | None = None,
         **options: Any,
     ) -> TyreOutputs:
         """Evaluate at operating points (ISO-W, SI, radians; arrays broadcast).
@@ -61,15 +63,19 @@ class Tyre:
         ``gamma`` [rad], ``phit`` [1/m], ``vx`` [m/s], ``p`` [Pa], ``omega`` [rad/s]
         (None: estimated), ``curvature`` [1/m] of the surface. Keyword ``options`` are
         the model's evaluation options (``turn_slip``, ``alpha_star``, ``limits`` for the
-        Magic Formula; see ``tyrefit models show NAME``).
+        Magic Formula; see ``tyrefit models show NAME``). ``outputs``: the channels
+        wanted (default all; the model computes only what they need where it can).
         """
         inputs = self.inputs(fz=fz, kappa=kappa, alpha=alpha, gamma=gamma, phit=phit,
                              vx=vx, p=p, omega=omega, curvature=curvature)
-        return self.evaluate_inputs(inputs, **options)
+        return self.evaluate_inputs(inputs, outputs=outputs, **options)
 
-    def evaluate_inputs(self, inputs: TyreInputs, **options: Any) -> TyreOutputs:
-        """Evaluate prepared :class:`TyreInputs`."""
+    def evaluate_inputs(self, inputs: TyreInputs, outputs: Sequence[str] | None = None,
+                        **options: Any) -> TyreOutputs:
+        """Evaluate prepared :class:`TyreInputs` (``outputs``: the channels wanted)."""
         opts = resolve_options(self.model, options)
+        if outputs is not None:
+            opts["outputs"] = outputs
         return self.model.evaluate(inputs, self.params, **opts)
 
     def with_params(self, **changes: float) -> Tyre:

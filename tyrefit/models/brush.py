@@ -29,12 +29,19 @@ Camber and turn slip are not modelled by these three (the Adams Fiala ignores ca
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from tyrefit.core import ModelOption, TyreInputs, TyreOutputs, resolve_options
+from tyrefit.core import (
+    ModelOption,
+    TyreInputs,
+    TyreOutputs,
+    resolve_options,
+    select_outputs,
+)
 from tyrefit.errors import ParameterError
 from tyrefit.models.contact import (
     CONTACT_LENGTH_OPTION,
@@ -346,7 +353,8 @@ class BrushModel(PhysicalModel):
 
     friction: tuple[str, str] = ("MU", "MU")
 
-    def evaluate(self, inputs: TyreInputs, params: ParameterSet, **options: Any) -> TyreOutputs:
+    def evaluate(self, inputs: TyreInputs, params: ParameterSet,
+                 outputs: Sequence[str] | None = None, **options: Any) -> TyreOutputs:
         """Steady-state forces and moments (``brush_fiala.md`` §§1, 3), ISO-W, SI."""
         opts = resolve_options(self, options)
         adhesion_key, sliding_key = self.friction
@@ -371,10 +379,11 @@ class BrushModel(PhysicalModel):
         sign_x = np.sign(inputs.kappa)
         forces = to_iso(res.f_xi, res.f_eta, res.tz1, tz2, sign_x,
                         sign_or(-inputs.alpha, -1.0), inputs.vx)
-        return _assemble(self, params, inputs, mask, fz, forces, deflection, length,
-                         mu=np.zeros_like(fz) + mu_a, trail=brush_trail(res, length, inputs.vx),
-                         sigma=(params["REL_LEN_LON"], params["REL_LEN_LAT"]),
-                         adhesion=res.adhesion)
+        return select_outputs(_assemble(
+            self, params, inputs, mask, fz, forces, deflection, length,
+            mu=np.zeros_like(fz) + mu_a, trail=brush_trail(res, length, inputs.vx),
+            sigma=(params["REL_LEN_LON"], params["REL_LEN_LAT"]),
+            adhesion=res.adhesion), outputs)
 
 
 def _assemble(
@@ -401,7 +410,8 @@ def _assemble(
 class FialaModel(PhysicalModel):
     """The Adams/Chrono Fiala tyre (``brush_fiala.md`` §2)."""
 
-    def evaluate(self, inputs: TyreInputs, params: ParameterSet, **options: Any) -> TyreOutputs:
+    def evaluate(self, inputs: TyreInputs, params: ParameterSet,
+                 outputs: Sequence[str] | None = None, **options: Any) -> TyreOutputs:
         """Steady-state Fiala forces and moments, ISO-W, SI (``brush_fiala.md`` §2 [S])."""
         opts = resolve_options(self, options)
         check_friction_order(params, "UMIN", "UMAX")
@@ -420,10 +430,11 @@ class FialaModel(PhysicalModel):
         lat = parabolic_brush(zero, c_y * np.abs(tan_a), fz, mz_length, c_y, u, u)
         forces = to_iso(lon.f_xi, lat.f_eta, lat.tz1, zero, np.sign(inputs.kappa),
                         sign_or(-inputs.alpha, -1.0), inputs.vx)
-        return _assemble(self, params, inputs, mask, fz, forces, deflection, length, mu=u,
-                         trail=brush_trail(lat, mz_length, inputs.vx),
-                         sigma=(params["RELAX_LENGTH_X"], params["RELAX_LENGTH_Y"]),
-                         adhesion=np.minimum(lon.adhesion, lat.adhesion))
+        return select_outputs(_assemble(
+            self, params, inputs, mask, fz, forces, deflection, length, mu=u,
+            trail=brush_trail(lat, mz_length, inputs.vx),
+            sigma=(params["RELAX_LENGTH_X"], params["RELAX_LENGTH_Y"]),
+            adhesion=np.minimum(lon.adhesion, lat.adhesion)), outputs)
 
 
 def fiala_friction(

@@ -38,12 +38,19 @@ dependence of friction. Relaxation: ``REL_LEN_LON``/``REL_LEN_LAT`` are reported
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from tyrefit.core import ModelOption, TyreInputs, TyreOutputs, resolve_options
+from tyrefit.core import (
+    ModelOption,
+    TyreInputs,
+    TyreOutputs,
+    resolve_options,
+    select_outputs,
+)
 from tyrefit.errors import ParameterError
 from tyrefit.models.brush import brush_trail, check_friction_order, parabolic_brush
 from tyrefit.models.contact import (
@@ -162,7 +169,8 @@ def check_gim_params(params: ParameterSet) -> None:
 class GimModel(PhysicalModel):
     """The Gim / UA tyre model object (registered as ``gim``)."""
 
-    def evaluate(self, inputs: TyreInputs, params: ParameterSet, **options: Any) -> TyreOutputs:
+    def evaluate(self, inputs: TyreInputs, params: ParameterSet,
+                 outputs: Sequence[str] | None = None, **options: Any) -> TyreOutputs:
         """Steady-state forces and moments, ISO-W, SI (``gim.md`` §§5–12)."""
         opts = resolve_options(self, options)
         check_gim_params(params)
@@ -196,11 +204,11 @@ class GimModel(PhysicalModel):
             stiffness=(c_s, c_a),
             trail=brush_trail(res, length, inputs.vx), k_z=k_z,
         )
-        return TyreOutputs(data, diagnostics={
+        return select_outputs(TyreOutputs(data, diagnostics={
             "model_variant": self.variant,
             "adhesion_fraction": np.where(mask, res.adhesion, 1.0),
             "comprehensive_slip": s_c,
-        })
+        }), outputs)
 
 
 GIM = GimModel(

@@ -55,13 +55,19 @@ than the spec's; none was changed.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from tyrefit.core import ModelOption, TyreInputs, TyreOutputs, resolve_options
+from tyrefit.core import (
+    ModelOption,
+    TyreInputs,
+    TyreOutputs,
+    resolve_options,
+    select_outputs,
+)
 from tyrefit.errors import InputError
 from tyrefit.models.guo_xu_carcass import Carcass, small_slip_stiffness, solve_in_blocks
 from tyrefit.models.guo_xu_friction import FRICTION_LAWS, FRICTION_LOGS, FrictionLaw
@@ -299,7 +305,8 @@ class GuoXuModel:
         """Nominal load and reference speed for omitted inputs."""
         return {"fz": params["FNOMIN"], "vx": params["LONGVL"]}
 
-    def evaluate(self, inputs: TyreInputs, params: ParameterSet, **options: Any) -> TyreOutputs:
+    def evaluate(self, inputs: TyreInputs, params: ParameterSet,
+                 outputs: Sequence[str] | None = None, **options: Any) -> TyreOutputs:
         """Steady-state forces and moments (ISO-W, SI) at every operating point."""
         opts = resolve_options(self, options)
         _check_options(opts)
@@ -360,7 +367,7 @@ class GuoXuModel:
         diagnostics = {"converged": converged, "iterations": iterations,
                        "residual": residual, "adhesion_fraction": adhesion,
                        "variant": VARIANT, "width_rows": rows}
-        return TyreOutputs(data, diagnostics)
+        return select_outputs(TyreOutputs(data, diagnostics), outputs)
 
 
 GUO_XU = GuoXuModel()

@@ -27,7 +27,7 @@ import numpy as np
 from tyrefit.models.mf import trig
 from tyrefit.models.mf.conditions import Terms, times
 from tyrefit.models.mf.forces import LateralPure, nonzero
-from tyrefit.models.mf.poly import capped, linear, quadratic, scaled
+from tyrefit.models.mf.poly import capped, is_zero, linear, quadratic, scaled
 from tyrefit.models.mf.trig import magic_curve
 from tyrefit.models.mf.turnslip import TurnSlip
 
@@ -75,7 +75,7 @@ def aligning_factors(fz: np.ndarray, gamma: np.ndarray, t: Terms, lateral: Later
                 fz)  # (A60)
     bt_scale = P.LKY / P.LMUY
     bt_camber = linear(1.0, P.QBZ4, gamma)
-    if P.QBZ5 != 0.0:
+    if not is_zero(P.QBZ5):
         bt_camber = P.QBZ5 * t.abs_gamma + bt_camber
     bt = scaled(quadratic(P.QBZ1 * bt_scale, P.QBZ2 * bt_scale, P.QBZ3 * bt_scale, dfz),
                 bt_camber)  # (A58)

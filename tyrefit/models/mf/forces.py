@@ -22,7 +22,15 @@ import numpy as np
 
 from tyrefit.models.mf import trig
 from tyrefit.models.mf.conditions import Terms, times
-from tyrefit.models.mf.poly import capped, linear, product, quadratic, quotient, scaled
+from tyrefit.models.mf.poly import (
+    capped,
+    is_zero,
+    linear,
+    product,
+    quadratic,
+    quotient,
+    scaled,
+)
 from tyrefit.models.mf.trig import cos_atan, magic_curve
 from tyrefit.models.mf.turnslip import TurnSlip, lateral_shift
 
@@ -74,7 +82,7 @@ def longitudinal_pure(fz: np.ndarray, kappa: np.ndarray, direction: np.ndarray |
                  linear(1.0, -P.PDX3, t.gamma2))  # (4.E13)
     dx = product(mux, fz, 1.0 if zeta1 is None else zeta1)  # (4.E12)
     growth = 1.0
-    if P.PKX3 != 0.0:
+    if not is_zero(P.PKX3):
         growth = P.PKX3 * dfz
         np.exp(growth, out=growth)
     kxk = scaled(linear(P.PKX1 * P.LKX, P.PKX2 * P.LKX, dfz), fz, growth,
@@ -88,7 +96,7 @@ def longitudinal_pure(fz: np.ndarray, kappa: np.ndarray, direction: np.ndarray |
         svx *= fade
     kappa_x = kappa + shx  # (4.E10)
     ex = quadratic(P.PEX1 * P.LEX, P.PEX2 * P.LEX, P.PEX3 * P.LEX, dfz)  # (4.E14)
-    if P.PEX4 != 0.0:
+    if not is_zero(P.PEX4):
         sign = np.sign(kappa_x)
         sign *= -P.PEX4
         sign += 1.0
@@ -166,8 +174,8 @@ def _load_ratio(ratio: np.ndarray, den: np.ndarray | float) -> np.ndarray | floa
             return ratio / den
         den = np.zeros(np.shape(ratio))
     zero = den == 0.0
-    if not zero.any():
-        return quotient(ratio, den)
+    if not zero.any():  # (into den, unless it is a coefficient given per point)
+        return quotient(ratio, den) if den.flags.writeable else ratio / den
     out = np.divide(ratio, den, out=np.empty(np.shape(den)), where=~zero)
     out[zero] = np.where(np.broadcast_to(ratio, zero.shape)[zero] == 0.0, 0.0,
                          np.copysign(np.inf, np.broadcast_to(ratio, zero.shape)[zero]))
@@ -295,7 +303,7 @@ def longitudinal_weight(kappa: np.ndarray, t: Terms, P: SimpleNamespace, *,
                  linear(P.RBX1 * P.LXAL, P.RBX3 * P.LXAL, t.gamma_s2))  # (4.E54)
     shxa = P.RHX1  # (4.E57)
     g = magic_curve(bxa, cxa, exa, t.alpha_s + shxa).cos()  # (4.E51), (4.E53)
-    if shxa != 0.0:
+    if not is_zero(shxa):
         g /= magic_curve(bxa, cxa, exa, shxa).cos()  # (4.E52)
     return LongitudinalWeight(g, bxa, cxa, exa)
 

@@ -8,13 +8,16 @@ is over memory, not over points, and every block is one vectorised evaluation.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from tyrefit.core import ModelOption, TyreInputs, TyreOutputs, resolve_options
+from tyrefit.errors import InputError, did_you_mean
 from tyrefit.models.mf.conditions import CLIPPED_INPUTS, prepare, shared_terms
 from tyrefit.models.mf.core import OUTPUTS, evaluate_arrays
 from tyrefit.models.mf.forces import (
@@ -76,12 +79,13 @@ class _Collector:
     not copied; an output that every block passed on is the input itself (read-only).
     """
 
-    def __init__(self, inputs: dict[str, np.ndarray], n: int):
+    def __init__(self, inputs: dict[str, np.ndarray], n: int, wanted: tuple[str, ...]):
         self.inputs = inputs
         self.n = n
+        self.wanted = frozenset(wanted)
         # allocated before any block runs: the memory of one call's outputs is then
         # reused by the next call instead of being requested anew from the system
-        self.arrays: dict[str, np.ndarray] = {name: np.empty(n) for name in OUTPUTS
+        self.arrays: dict[str, np.ndarray] = {name: np.empty(n) for name in wanted
                                               if name not in _PASSED + _MAYBE_PASSED}
         self.part = slice(0, 0)
         self.block_inputs: dict[str, np.ndarray] = {}
@@ -93,8 +97,8 @@ class _Collector:
         return tuple(self.block_inputs.values())
 
     def put(self, name: str, values: np.ndarray) -> None:
-        """Store the block's output ``name``."""
-        if name in _PASSED:
+        """Store the block's output ``name`` (if it is wanted)."""
+        if name in _PASSED or name not in self.wanted:
             return
         target = self.arrays.get(name)
         if name in _MAYBE_PASSED and values is self.block_inputs[name]:
@@ -106,20 +110,79 @@ class _Collector:
         target[self.part] = values
 
     def outputs(self) -> dict[str, np.ndarray]:
-        """All outputs but the passed-through ones of :data:`_PASSED`."""
+        """All wanted outputs but the passed-through ones of :data:`_PASSED`."""
         out = dict(self.arrays)
         for name in _MAYBE_PASSED:
-            if name not in out:
+            if name not in out and name in self.wanted:
                 out[name] = _read_only(self.inputs[name])
         return out
 
 
+_RECENT_SIZE = 8
+"""Parameter sets whose coefficients :func:`coefficients` keeps (the latest ones)."""
+_recent: dict[int, tuple[ParameterSet, ParameterSpec, SimpleNamespace]] = {}
+_defaults: dict[int, tuple[ParameterSpec, dict[str, float]]] = {}
+
+
+def _spec_defaults(spec: ParameterSpec) -> dict[str, float]:
+    """``spec.defaults()``, built once per spec (specs are not changed after creation)."""
+    hit = _defaults.get(id(spec))
+    if hit is None or hit[0] is not spec:
+        hit = _defaults[id(spec)] = (spec, spec.defaults())
+    return hit[1]
+
+
 def coefficients(params: ParameterSet, spec: ParameterSpec) -> SimpleNamespace:
     """The coefficients by ``.tir`` name as attributes; names ``spec`` has but ``params``
-    lacks (a set of another Magic Formula version) take the spec defaults."""
-    values = spec.defaults()
+    lacks (a set of another Magic Formula version) take the spec defaults.
+
+    Built once per parameter set (sets are immutable): the namespaces of the latest
+    :data:`_RECENT_SIZE` sets are kept and shared, so callers must not change them.
+    """
+    key = id(params)
+    hit = _recent.get(key)
+    if hit is not None and hit[0] is params and hit[1] is spec:
+        return hit[2]
+    values = dict(_spec_defaults(spec))
     values.update(params.to_dict())
-    return SimpleNamespace(**values)
+    P = SimpleNamespace(**values)
+    if len(_recent) >= _RECENT_SIZE:
+        _recent.pop(next(iter(_recent)), None)
+    _recent[key] = (params, spec, P)  # (the set is held: its id is not reused meanwhile)
+    return P
+
+
+@lru_cache(maxsize=64)
+def _selection(outputs: tuple[str, ...]) -> tuple[str, ...]:
+    """The channels ``outputs`` names, checked and without repeats."""
+    for name in outputs:
+        if name not in OUTPUTS:
+            raise InputError(f"the Magic Formula has no output '{name}'",
+                             hint=did_you_mean(name, OUTPUTS) or None)
+    return tuple(dict.fromkeys(outputs))
+
+
+SCALAR_ONLY = frozenset({
+    "FNOMIN", "LFZO", "NOMPRES", "UNLOADED_RADIUS", "LONGVL", "VXLOW", "FZMIN", "FZMAX",
+    "KPUMIN", "KPUMAX", "ALPMIN", "ALPMAX", "CAMMIN", "CAMMAX", "PRESMIN", "PRESMAX",
+    "PHYP4", "QDRP1"})
+"""Coefficients that are one value per evaluation (:meth:`MagicFormula.evaluate_varied`):
+the nominal conditions and limits, and two turn-slip terms; with MF 5.2 also the
+contact-length terms, with MF 6.2 the terms of the loaded-radius root (solved on the
+points that have not converged: :data:`_SCALAR_ONLY_BY_VERSION`)."""
+
+_SCALAR_ONLY_BY_VERSION = {
+    "52": frozenset({"Q_A1", "Q_A2", "VERTICAL_STIFFNESS"}),
+    "61": frozenset(),
+    "62": frozenset({"Q_FYS1", "Q_FYS2", "Q_FYS3", "ASPECT_RATIO", "WIDTH", "Q_CAM1",
+                     "Q_CAM2", "Q_CAM3", "Q_FCX", "Q_FCY", "Q_FCY2", "Q_V2", "PFZ1", "Q_FZ1",
+                     "Q_FZ2", "VERTICAL_STIFFNESS"}),
+}
+
+
+@lru_cache(maxsize=8)
+def _per_point(model: MagicFormula) -> frozenset[str]:
+    return frozenset(model.spec) - SCALAR_ONLY - _SCALAR_ONLY_BY_VERSION[model.version]
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,17 +213,64 @@ class MagicFormula:
         return {"fz": params["FNOMIN"], "vx": params["LONGVL"], "p": params["INFLPRES"]}
 
     def evaluate(self, inputs: TyreInputs, params: ParameterSet,
-                 **options: Any) -> TyreOutputs:
+                 outputs: Sequence[str] | None = None, **options: Any) -> TyreOutputs:
         """Steady-state forces, moments, radii and stiffnesses at ``inputs`` (ISO-W, SI).
 
         Options: ``turn_slip`` (False), ``alpha_star`` (False), ``limits`` (True).
         The surface ``curvature`` input is not used yet (flat road). Outputs are the
-        channels of :data:`tyrefit.models.mf.core.OUTPUTS`; ``diagnostics`` holds
-        ``clipped`` (input name → mask) and the masks ``low_speed``, ``omega_converged``
-        and ``rl_converged``.
+        channels of :data:`tyrefit.models.mf.core.OUTPUTS`, or just those named in
+        ``outputs`` (only the equations they need are evaluated: pure Fy needs neither
+        Fx nor the radii; the values are those of the full evaluation, to the last bit);
+        ``diagnostics`` holds ``clipped`` (input name → mask) and the masks
+        ``low_speed`` and, where the radii were evaluated, ``omega_converged`` and
+        ``rl_converged``.
         """
-        opts = resolve_options(self, options)
+        return self._evaluate(inputs, coefficients(params, self.spec), {}, outputs, options)
+
+    def per_point_parameters(self) -> frozenset[str]:
+        """The parameters :meth:`evaluate_varied` accepts per point: every coefficient
+        but those of the operating conditions and limits (:data:`SCALAR_ONLY`)."""
+        return _per_point(self)
+
+    def evaluate_varied(self, inputs: TyreInputs, params: ParameterSet,
+                        varied: Mapping[str, np.ndarray],
+                        outputs: Sequence[str] | None = None, **options: Any) -> TyreOutputs:
+        """:meth:`evaluate` with the parameters ``varied`` given per point (1-D arrays
+        of ``len(inputs)`` values; the others from ``params``): many parameter sets in
+        one vectorised call, for example the columns of a finite-difference Jacobian on
+        the operating points repeated once per set. Equal to evaluating each point with
+        its own parameter set to round-off. Only :meth:`per_point_parameters` may vary
+        (an :class:`InputError` otherwise); values are not bounds-checked.
+        """
+        n = len(inputs)
+        allowed = _per_point(self)
+        arrays = {}
+        for key, values in varied.items():
+            name = self.spec[key].name
+            if name not in allowed:
+                raise InputError(f"{self.name}: parameter {name} cannot vary per point",
+                                 hint="operating conditions and limits are one per call")
+            value = np.array(values, dtype=np.float64)  # (a copy, made read-only)
+            if value.shape != (n,):
+                raise InputError(f"parameter {name} has {value.size} values for {n} points")
+            value.flags.writeable = False
+            arrays[name] = value
         P = coefficients(params, self.spec)
+        if arrays:
+            P = SimpleNamespace(**{**vars(P), **arrays})
+        return self._evaluate(inputs, P, arrays, outputs, options)
+
+    def _evaluate(self, inputs: TyreInputs, P: SimpleNamespace,
+                  varied: dict[str, np.ndarray], outputs: Sequence[str] | None,
+                  options: dict[str, Any]) -> TyreOutputs:
+        """The evaluation behind :meth:`evaluate` and :meth:`evaluate_varied` (``varied``:
+        the per-point coefficient arrays that ``P`` holds)."""
+        opts = resolve_options(self, options)
+        if outputs is None:
+            names, wanted = OUTPUTS, None
+        else:
+            names = _selection((outputs,) if isinstance(outputs, str) else tuple(outputs))
+            wanted = frozenset(names)
         n = len(inputs)
         arrays = {"fz": inputs.fz, "kappa": inputs.kappa, "alpha": inputs.alpha,
                   "gamma": inputs.gamma, "phit": inputs.phit, "vx": inputs.vx,
@@ -168,32 +278,41 @@ class MagicFormula:
         flags = {"turn_slip_on": bool(opts["turn_slip"]),
                  "alpha_star": bool(opts["alpha_star"]), "limits": bool(opts["limits"])}
         if n <= BLOCK:
-            out, diag = evaluate_arrays(*arrays.values(), P, self.version, **flags)
+            out, diag = evaluate_arrays(*arrays.values(), P, self.version, outputs=wanted,
+                                        **flags)
         else:
-            out, diag = self._evaluate_blocks(arrays, n, P, flags)
+            out, diag = self._evaluate_blocks(arrays, n, P, varied, flags, names)
         for name in _PASSED:  # the inputs themselves, read-only
             out[name] = _read_only(getattr(inputs, name))
+        selected = {name: out[name] for name in names}
         for name in _MAYBE_PASSED:  # unchanged inputs (no clipping or low speed)
-            if out[name].flags.writeable and np.may_share_memory(out[name],
-                                                                 getattr(inputs, name)):
-                out[name] = _read_only(out[name])
-        return TyreOutputs({name: out[name] for name in OUTPUTS}, diag)
+            value = selected.get(name)
+            if value is not None and value.flags.writeable and np.may_share_memory(
+                    value, getattr(inputs, name)):
+                selected[name] = _read_only(value)
+        return TyreOutputs(selected, diag)
 
     def _evaluate_blocks(self, arrays: dict[str, np.ndarray], n: int, P: SimpleNamespace,
-                         flags: dict[str, bool]
+                         varied: dict[str, np.ndarray], flags: dict[str, bool],
+                         names: tuple[str, ...]
                          ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        """:func:`evaluate_arrays` over blocks of :data:`BLOCK` points, collected."""
-        collector = _Collector(arrays, n)
-        diag = {"clipped": {name: np.empty(n, dtype=bool) for name in CLIPPED_INPUTS},
-                **{name: np.empty(n, dtype=bool) for name in _FLAGS}}
+        """:func:`evaluate_arrays` of the outputs ``names`` over blocks of :data:`BLOCK`
+        points, collected (per-point coefficients ``varied`` cut into the same blocks)."""
+        collector = _Collector(arrays, n, names)
+        diag: dict[str, Any] = {"clipped": {name: np.empty(n, dtype=bool)
+                                            for name in CLIPPED_INPUTS}}
+        wanted = None if names is OUTPUTS else frozenset(names)
         for start in range(0, n, BLOCK):
             part = slice(start, min(start + BLOCK, n))
-            _, block_diag = evaluate_arrays(*collector.block(part), P, self.version,
-                                            emit=collector.put, **flags)
+            block_P = P if not varied else SimpleNamespace(
+                **{**vars(P), **{name: values[part] for name, values in varied.items()}})
+            _, block_diag = evaluate_arrays(*collector.block(part), block_P, self.version,
+                                            emit=collector.put, outputs=wanted, **flags)
             for name in CLIPPED_INPUTS:
                 diag["clipped"][name][part] = block_diag["clipped"][name]
             for name in _FLAGS:
-                diag[name][part] = block_diag[name]
+                if name in block_diag:
+                    diag.setdefault(name, np.empty(n, dtype=bool))[part] = block_diag[name]
         return collector.outputs(), diag
 
     def pure_slip_coefficients(self, params: ParameterSet, fz: Any, *, gamma: Any = 0.0,

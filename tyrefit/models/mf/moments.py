@@ -15,7 +15,7 @@ import numpy as np
 
 from tyrefit.models.mf import trig
 from tyrefit.models.mf.conditions import Terms, times
-from tyrefit.models.mf.poly import linear, scaled
+from tyrefit.models.mf.poly import is_zero, linear, scaled
 
 
 def _low_load(fz: np.ndarray, fzmin: float, power: int) -> np.ndarray:
@@ -37,7 +37,7 @@ def overturning_moment(fz: np.ndarray, fy: np.ndarray, gamma: np.ndarray, t: Ter
     fz = _low_load(fz, P.FZMIN, 2)
     inner = scaled(linear(P.QSX2, P.QSX2 * P.PPMX1, t.dpi), gamma)
     np.subtract(linear(P.QSX1 * P.LVMX, P.QSX3 / fz0, fy), inner, out=inner)
-    if P.QSX4 != 0.0 and (P.QSX7 != 0.0 or P.QSX8 != 0.0):
+    if not is_zero(P.QSX4) and not (is_zero(P.QSX7) and is_zero(P.QSX8)):
         # QSX4 cos(QSX5 atan((QSX6 Fz/Fz0)^2)) sin(QSX7 gamma + QSX8 atan(QSX9 Fy/Fz0)),
         # both through the tangent of the half angle
         half = (P.QSX9 / fz0) * fy
@@ -52,7 +52,7 @@ def overturning_moment(fz: np.ndarray, fy: np.ndarray, gamma: np.ndarray, t: Ter
         shape *= trig.cos_half(np.tan(half, out=half))
         shape *= P.QSX4
         inner += shape
-    if P.QSX10 != 0.0:
+    if not is_zero(P.QSX10):
         term = (P.QSX11 / fz0) * fz
         np.arctan(term, out=term)
         term *= P.QSX10
@@ -61,10 +61,10 @@ def overturning_moment(fz: np.ndarray, fy: np.ndarray, gamma: np.ndarray, t: Ter
     mx = inner
     mx *= fz
     mx *= R0 * P.LMX
-    if P.QSX12 != 0.0 or P.QSX13 != 0.0 or P.QSX14 != 0.0:
+    if not (is_zero(P.QSX12) and is_zero(P.QSX13) and is_zero(P.QSX14)):
         r = R0 * P.LMX
         mx += scaled(linear(P.QSX13 * r, P.QSX14 * r, t.abs_gamma), fy)
-        if P.QSX12 != 0.0:
+        if not is_zero(P.QSX12):
             term = fz * gamma
             term *= t.abs_gamma
             term *= P.QSX12 * r
@@ -116,7 +116,7 @@ def rolling_resistance(fz: np.ndarray, fx: np.ndarray, kappa: np.ndarray, vx: np
         my *= fz
         my *= -R0 * P.LMY
     else:
-        if P.QSY5 != 0.0 or P.QSY6 != 0.0:
+        if not (is_zero(P.QSY5) and is_zero(P.QSY6)):
             base += linear(P.QSY5, P.QSY6 / fz0, fz) * gamma2
         # (Fz/Fz0)^QSY7 (p/p0)^QSY8 as one exponential (0 at Fz = 0 for QSY7 > 0)
         exponent = _log_power(fz * (1.0 / fz0), P.QSY7)
@@ -140,10 +140,10 @@ def rolling_resistance(fz: np.ndarray, fx: np.ndarray, kappa: np.ndarray, vx: np
     return my * (moving * (1.0 - 2.0 * (kappa < low)))
 
 
-def _log_power(x: np.ndarray, exponent: float) -> np.ndarray:
+def _log_power(x: np.ndarray, exponent: np.ndarray | float) -> np.ndarray:
     """``exponent log(x)`` for x >= 0 (``x ** exponent`` = exp of it; x = 0 gives
     -inf times the exponent, so 0 for a positive exponent and 1 for a zero one)."""
-    if exponent == 0.0:
+    if is_zero(exponent):
         return np.zeros_like(x)
     value = np.maximum(x, 1e-300)
     np.log(value, out=value)

@@ -6,6 +6,12 @@ These helpers evaluate them by Horner's rule with one array pass per coefficient
 return the constant term alone (a float) when the higher coefficients are zero, so an
 unused pressure or camber term costs nothing. Values are 1-D float64 arrays or floats
 (Python or NumPy scalars; :func:`is_array` tells them apart).
+
+A coefficient may also be an array: one value per point (the evaluation of many
+parameter sets at once, :meth:`~tyrefit.models.mf.model.MagicFormula.evaluate_varied`).
+The helpers then never return the coefficient array itself, so that no in-place
+operation of a caller can change it; :func:`is_zero` tells whether a coefficient of
+either kind vanishes everywhere.
 """
 
 from __future__ import annotations
@@ -18,10 +24,18 @@ def is_array(value: object) -> bool:
     return isinstance(value, np.ndarray)
 
 
+def is_zero(c: np.ndarray | float) -> bool:
+    """Whether the coefficient ``c`` (a float, or an array of values per point) is 0
+    everywhere."""
+    if isinstance(c, np.ndarray):
+        return not c.any()
+    return c == 0.0
+
+
 def linear(c0: float, c1: float, x: np.ndarray) -> np.ndarray | float:
-    """``c0 + c1 x`` (the float ``c0`` when ``c1`` is 0)."""
-    if c1 == 0.0:
-        return c0
+    """``c0 + c1 x`` (``c0`` when ``c1`` is 0: the float, or a copy of an array)."""
+    if is_zero(c1):
+        return c0.copy() if isinstance(c0, np.ndarray) else c0
     value = c1 * x
     value += c0
     return value
@@ -29,7 +43,7 @@ def linear(c0: float, c1: float, x: np.ndarray) -> np.ndarray | float:
 
 def quadratic(c0: float, c1: float, c2: float, x: np.ndarray) -> np.ndarray | float:
     """``c0 + c1 x + c2 x^2`` by Horner's rule (the float ``c0`` when c1 = c2 = 0)."""
-    if c2 == 0.0:
+    if is_zero(c2):
         return linear(c0, c1, x)
     value = c2 * x
     value += c1

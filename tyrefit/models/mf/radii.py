@@ -18,7 +18,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from tyrefit.models.mf.conditions import Terms
-from tyrefit.models.mf.poly import is_array, linear, quadratic
+from tyrefit.models.mf.poly import is_array, is_zero, linear, quadratic
 
 RE_TOLERANCE = 1e-8
 """Convergence of the omega estimate: the last Newton step of R_e [m]. Newton's method
@@ -58,13 +58,17 @@ def nominal_vertical_stiffness(dpi: np.ndarray, P: SimpleNamespace) -> np.ndarra
     return linear(P.VERTICAL_STIFFNESS, P.VERTICAL_STIFFNESS * P.PFZ1, dpi)
 
 
-def linear_load_term(P: SimpleNamespace) -> float:
+def linear_load_term(P: SimpleNamespace) -> float | np.ndarray:
     """Q_FZ1: the file's value, or derived from VERTICAL_STIFFNESS when it is 0,
-    ``sqrt((Cz0 R0 / Fz0)^2 - 4 Q_FZ2)`` (rearranged eq. 4). NaN when undefined."""
-    if P.Q_FZ1 != 0.0:
+    ``sqrt((Cz0 R0 / Fz0)^2 - 4 Q_FZ2)`` (rearranged eq. 4). NaN when undefined.
+    (An array with coefficients given per point.)"""
+    if not is_array(P.Q_FZ1) and P.Q_FZ1 != 0.0:
         return P.Q_FZ1
     square = (P.VERTICAL_STIFFNESS * P.UNLOADED_RADIUS / P.FNOMIN) ** 2 - 4.0 * P.Q_FZ2
-    return math.sqrt(square) if square >= 0.0 else math.nan
+    if not is_array(square) and not is_array(P.Q_FZ1):
+        return math.sqrt(square) if square >= 0.0 else math.nan
+    derived = np.sqrt(np.where(square >= 0.0, square, np.nan))
+    return np.where(np.not_equal(P.Q_FZ1, 0.0), P.Q_FZ1, derived)
 
 
 @dataclass(frozen=True, slots=True)
@@ -118,9 +122,10 @@ def _estimate_spin(spin_speed: np.ndarray, offset: np.ndarray,
     """Wheel spin omega = spin_speed / R_e [rad/s] with R_e = R_omega(omega) - offset,
     by Newton's method on R_e - A - B/R_e^2 = 0; also the mask of converged points."""
     R0 = P.UNLOADED_RADIUS
-    if P.Q_RE0 <= 0.0:  # no positive free radius: the estimate is undefined
+    undefined = np.less_equal(P.Q_RE0, 0.0)  # no positive free radius: no estimate
+    if undefined.all():
         return np.full(spin_speed.shape, np.nan), np.ones(spin_speed.shape, dtype=bool)
-    a = R0 * P.Q_RE0 - offset
+    a = R0 * (np.where(undefined, 1.0, P.Q_RE0) if undefined.any() else P.Q_RE0) - offset
     b = spin_speed * spin_speed
     b *= R0 * P.Q_V1 * (R0 / P.LONGVL) ** 2
     b2 = b + b
@@ -139,7 +144,10 @@ def _estimate_spin(spin_speed: np.ndarray, offset: np.ndarray,
         np.abs(step, out=step)
         if not np.fmax.reduce(step, initial=0.0) > RE_TOLERANCE:
             break
-    return spin_speed / re, ~(step > RE_TOLERANCE)
+    omega = spin_speed / re
+    if undefined.any():  # (Q_RE0 given per point)
+        omega[undefined] = np.nan
+    return omega, ~(step > RE_TOLERANCE)
 
 
 @dataclass(frozen=True, slots=True)
@@ -176,7 +184,7 @@ def loaded_radius_61(fz: np.ndarray, fx: np.ndarray, fy: np.ndarray, omega: np.n
     external *= P.Q_V2 * R0 / P.LONGVL
     external += 1.0
     for force, coefficient in ((fx, P.Q_FCX), (fy, P.Q_FCY)):
-        if coefficient != 0.0:
+        if not is_zero(coefficient):
             square = force * force
             square *= (coefficient / fz0) ** 2
             external -= square

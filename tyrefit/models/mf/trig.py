@@ -59,8 +59,8 @@ class MagicCurve:
     (Pacejka 2012, eq. 4.49) with what its sine, cosine and slopes need.
 
     ``b``, ``c``, ``e``, ``x`` are the factors and the (shifted) slip; ``bx = B x``;
-    ``psi``; ``t = tan(angle / 2)``. The sine and cosine share ``1 / (1 + t^2)`` when
-    both are asked for (:meth:`sin_cos`).
+    ``psi``; ``t = tan(angle / 2)``. The sine and cosine share ``1 + t^2`` when both are
+    asked for (:meth:`sin_cos`).
     """
 
     __slots__ = ("b", "bx", "c", "e", "psi", "t", "x")
@@ -86,16 +86,16 @@ class MagicCurve:
         return cos_half(self.t)
 
     def sin_cos(self) -> tuple[np.ndarray, np.ndarray]:
-        """Both ``sin`` and ``cos`` of the angle (for the value and its slope)."""
+        """Both ``sin`` and ``cos`` of the angle (for the value and its slope), equal to
+        :meth:`sin` and :meth:`cos` to the last bit (they share ``1 + t^2``)."""
         t = self.t
         t2 = t * t
-        inverse = t2 + 1.0
-        np.divide(1.0, inverse, out=inverse)
-        sine = t + t
-        sine *= inverse
+        denominator = t2 + 1.0
+        sine = np.divide(t, denominator)
+        sine *= 2.0
         np.subtract(1.0, t2, out=t2)
-        t2 *= inverse
-        return sine, t2
+        t2 /= denominator
+        return sine, t2  # the same operations as sin() and cos(), to the last bit
 
     def angle_slope(self) -> np.ndarray:
         """d(angle)/dPsi = C / (1 + Psi^2)."""
