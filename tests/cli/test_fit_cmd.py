@@ -57,7 +57,7 @@ def test_fit_writes_property_file_and_json(rig_file, tmp_path):
     assert fitted.name == "gim"
     assert fitted.params["CALPHA"] == pytest.approx(52000.0, rel=0.01)
     doc = json.loads(js.read_text())
-    assert doc["schema"] == "tyrefit.fit-result/1" and doc["success"] is True
+    assert doc["schema"] == "tyrefit.fit-result/2" and doc["success"] is True
     assert doc["provenance"]["inputs"][0]["sha256"]
     again = _run("fit", rig_file, "--model", "gim", "-o", out, "-q")
     assert again.exit_code == 1 and "exists" in again.output

@@ -88,7 +88,7 @@ def test_camber_data_unfreeze_camber_term_and_report():
     text = result.report()
     assert "[[Stage fy0: pure lateral]]" in text and "NRMSE" in text
     doc = json.loads(result.to_json())
-    assert doc["schema"] == "tyrefit.fit-result/1"
+    assert doc["schema"] == "tyrefit.fit-result/2"
     assert doc["stages"][0]["parameters"]["B"]["value"] == pytest.approx(10.0, rel=0.02)
 
 
@@ -155,11 +155,16 @@ def test_start_outside_bounds_is_an_error():
 
 
 def test_failed_convergence_is_reported():
-    plan = FitPlan("toy", (PLAN.stages[0].with_changes(max_nfev=2),))
-    result = fit(Toy(), _data(noise=0.01), plan, SPEC.make())
-    assert not result.success
-    assert result.stage("fy0").status == "failed"
-    assert "did not converge" in result.warnings[0]
+    """A primary stage that does not converge fails the fit; a side stage that does not
+    converge warns and keeps its start values."""
+    for primary in (True, False):
+        plan = FitPlan("toy", (PLAN.stages[0].with_changes(max_nfev=2, primary=primary),))
+        start = SPEC.make()
+        result = fit(Toy(), _data(noise=0.01), plan, start)
+        assert result.success is not primary
+        assert result.stage("fy0").status == "failed"
+        assert "did not converge" in result.warnings[0]
+        assert result.params.to_dict() == start.to_dict()
 
 
 def test_plan_toml_parsing_and_errors(tmp_path):
@@ -196,7 +201,7 @@ def test_an_ordered_pair_stays_in_order():
     result = fit(Capped(), _data(), plan, spec.make())
     assert result.params["B"] <= 9.0 + 1e-12
     assert result.params["B"] == pytest.approx(9.0, rel=1e-6)
-    assert any("B = 9 ended at a bound" in w for w in result.warnings)
+    assert any("ended at a bound: B" in w for w in result.warnings)
     both = FitPlan("toy", (PLAN.stages[0].with_changes(vary=("B", "C", "D", "BMAX"),
                                                        ordered=(("B", "BMAX"),)),))
     free = fit(Capped(), _data(), both, spec.make())

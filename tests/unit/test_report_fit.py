@@ -142,7 +142,7 @@ def test_tables_sign_checks_and_metrics(run, report):
     fitted = {row[0]: row for row in report.parameters}
     assert fitted["CALPHA"][6] == "fitted (pure_slip)"
     assert fitted["CALPHA"][2] == f"{run.result.stage('pure_slip').varied[1].stderr:.4g}"
-    assert any("strongly correlated" in w for w in report.warnings)
+    assert any("correlated above 0.95" in w for w in report.warnings)
     fy_fit = next(r for r in report.point_metrics if r[0] == "Fy" and r[1] == "fit")
     assert fy_fit[2] == len(view_rows(run.prepared.data.frame, VIEWS["fy"]))
 
@@ -239,7 +239,7 @@ def test_a_compared_model_without_a_channel_is_left_out_of_that_channel(run):
 
 
 def test_band_stays_narrow_with_near_singular_correlations():
-    """MF Fy0 on the sample has |r| ~ 1 between the PEY terms: the linearised band must
+    """MF Fy0 on the sample has |r| > 0.95 between the PEY terms: the linearised band must
     keep the cancellation between them (a Jacobian step far smaller than the standard
     errors), so at the data the band is a fraction of the residual scatter, not the
     thousands of newtons a coarse step gives."""
@@ -249,7 +249,7 @@ def test_band_stays_narrow_with_near_singular_correlations():
     sample = data_dir() / "measurements" / "sample_round_fsae.dat"
     result = fit_files(sample, "mf61", plan=default_plan("mf61").only(["fy0"]))
     stage = result.stage("fy0")
-    assert any(abs(r) > 0.99 for _, _, r in stage.correlations)
+    assert any(abs(r) > 0.95 for _, _, r in stage.correlations)
     prepared = load_fit_data([read_measurements(sample)])
     built = build_fit_report(result, prepared.data, result.tyre().model)
     rmse = stage.metrics[0].rmse

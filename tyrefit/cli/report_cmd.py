@@ -111,6 +111,6 @@ def _read_result(path: Path) -> dict:
                          column=exc.colno) from None
     if not isinstance(doc, dict) or not str(doc.get("schema", "")).startswith(
             "tyrefit.fit-result/"):
-        raise InputError("not a tyrefit fit result (no schema 'tyrefit.fit-result/1')",
+        raise InputError("not a tyrefit fit result (no schema 'tyrefit.fit-result/2')",
                          path=path, hint="give the JSON written by 'tyrefit fit --json'")
     return doc

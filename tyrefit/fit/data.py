@@ -19,11 +19,18 @@ from tyrefit.conventions import INPUT_CHANNELS
 from tyrefit.errors import FitError
 from tyrefit.fit.plan import Selector
 
-#: tolerances deciding whether a channel is "varied" in a stage's data (SI units)
-#: relative load tolerance (of the median load) when it exceeds the absolute one
-LOAD_RELATIVE_TOLERANCE = 0.04
+#: column of the file index of every row when several files are fitted together
+FILE_COLUMN = "file"
+#: held-level channels: a parameter whose term needs one is free only with >= 2 held
+#: levels of it (>= 3 for a quadratic term) in the stage's data
+HELD_CHANNELS = ("fz", "gamma", "p", "vx")
+#: slip channels: the smallest span [SI] of |values| that excites a term of them
+SLIP_SPAN = {"kappa": 0.02, "alpha": np.radians(2.0), "phit": 0.05}
+#: fallback tolerances [SI] telling levels apart in frames without held-level columns
 LEVEL_TOLERANCE = {"fz": 150.0, "gamma": np.radians(0.25), "p": 3000.0, "vx": 0.5,
                    "kappa": 0.002, "alpha": np.radians(0.1), "phit": 0.01}
+#: relative load tolerance (of the median load) when it exceeds the absolute one
+LOAD_RELATIVE_TOLERANCE = 0.04
 
 
 @dataclass(frozen=True)
@@ -86,13 +93,15 @@ class FitData:
             return parts[0]
         frames, series, tables, sources, offset = [], [], [], [], 0
         meta: dict[str, Any] = {}
-        for part in parts:
+        for number, part in enumerate(parts):
             shift = offset
-            frames.append(part.frame.assign(segment=part.frame["segment"].astype(int) + shift))
+            frames.append(part.frame.assign(segment=part.frame["segment"].astype(int) + shift,
+                                            **{FILE_COLUMN: number}))
             ids = [int(part.frame["segment"].max()) + 1 if len(part.frame) else 0]
             if part.series is not None and part.segments is not None:
                 series.append(part.series.assign(
-                    segment=part.series["segment"].astype(int) + shift))
+                    segment=part.series["segment"].astype(int) + shift,
+                    **{FILE_COLUMN: number}))
                 tables.append(part.segments.assign(id=part.segments["id"] + shift))
                 ids.append(int(part.segments["id"].max()) + 1)
             offset = shift + max(ids)
@@ -156,27 +165,44 @@ class FitData:
         return rows, reason
 
 
-def varied_channels(rows: pd.DataFrame) -> dict[str, int]:
-    """Number of distinct levels of each excitation channel in ``rows``."""
-    out = {}
-    for channel, tol in LEVEL_TOLERANCE.items():
-        if channel in rows and len(rows):
-            values = rows[channel].to_numpy(dtype=float)
-            if channel == "fz":
-                tol = _load_tolerance(values)
-            out[channel] = int(np.unique(np.round(values / tol)).size)
-        else:
-            out[channel] = 0
+def held_levels(rows: pd.DataFrame, channel: str) -> np.ndarray:
+    """The held level [SI] of every row for ``channel`` (NaN between levels): the
+    conditioning's held-level column when the rows have it, else the channel's values
+    grouped at :data:`LEVEL_TOLERANCE`."""
+    from tyrefit.conditioning.levels import LEVEL_COLUMNS
+
+    column = LEVEL_COLUMNS.get(channel)
+    if column in rows:
+        return rows[column].to_numpy(dtype=float)
+    if channel not in rows:
+        return np.full(len(rows), np.nan)
+    values = rows[channel].to_numpy(dtype=float)
+    tol = _load_tolerance(values) if channel == "fz" else LEVEL_TOLERANCE[channel]
+    return np.round(values / tol) * tol
+
+
+def excitation(rows: pd.DataFrame) -> dict[str, float]:
+    """What ``rows`` excite: the number of distinct held levels of each held channel,
+    and the span [SI] of each slip channel."""
+    out: dict[str, float] = {}
+    for channel in HELD_CHANNELS:
+        levels = held_levels(rows, channel) if len(rows) else np.empty(0)
+        out[channel] = float(np.unique(levels[np.isfinite(levels)]).size)
+    for channel in SLIP_SPAN:
+        values = rows[channel].to_numpy(dtype=float) if channel in rows else np.empty(0)
+        values = values[np.isfinite(values)]
+        out[channel] = float(np.ptp(values)) if values.size else 0.0
     return out
 
 
 def load_levels(rows: pd.DataFrame) -> np.ndarray:
-    """An integer id per row for its load level (fz binned at 4x the load tolerance)."""
+    """An integer id per row for its held load level (rows between levels: their own
+    group)."""
     if "fz" not in rows or not len(rows):
         return np.zeros(len(rows), dtype=np.int64)
-    fz = rows["fz"].to_numpy(dtype=float)
-    bins = np.round(fz / (4 * _load_tolerance(fz)))
-    _, ids = np.unique(bins.astype(np.int64), return_inverse=True)
+    levels = held_levels(rows, "fz")
+    levels = np.where(np.isfinite(levels), levels, -1.0)
+    _, ids = np.unique(levels, return_inverse=True)
     return ids.ravel()
 
 

@@ -22,8 +22,13 @@ A plan file looks like::
     optional = true           # skipped (with the reason) when no data qualify
     after = ["fy0"]           # skipped when one of these earlier stages was skipped
     ordered = [["PDX2", "PDX1"]]   # pairs kept low <= high during the fit
-    [stage.requires]          # parameters frozen unless the data vary that channel
-    fz = ["PDX2"]
+    primary = true            # a stage of a channel the data are mainly about: its
+                              # failure fails the fit (other stages warn and keep starts)
+    [stage.requires]          # parameters kept at their start values unless the data
+    fz = ["PDX2"]             # hold >= 2 levels of that channel (held channels fz,
+    kappa = ["PKX1"]          # gamma, p, vx) or span a slip range (kappa, alpha, phit)
+    [stage.quadratic]         # terms quadratic in the channel: >= 3 held levels
+    p = ["PPX4"]
 
 A stage that is not ``optional`` and finds no qualifying data is an error; so is a fit in
 which every stage was skipped. Stages chosen by name (``tyrefit fit --stages``) are
@@ -100,6 +105,8 @@ class Stage:
     after: tuple[str, ...] = ()
     ordered: tuple[tuple[str, str], ...] = ()
     requires: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    quadratic: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    primary: bool = False
     options: Mapping[str, Any] = field(default_factory=dict)
     transient: bool = False
     relaxation: tuple[str, ...] = ()
@@ -130,11 +137,12 @@ class FitPlan:
 
     def only(self, names: list[str]) -> FitPlan:
         """The plan restricted to some stages (in plan order). Stages asked for by name
-        are required: one without qualifying data is an error, not a skip."""
+        are required and primary: one without qualifying data is an error, not a skip,
+        and one that fails fails the fit."""
         for n in names:
             self.stage(n)
-        return replace(self, stages=tuple(replace(s, optional=False) for s in self.stages
-                                          if s.name in names))
+        return replace(self, stages=tuple(replace(s, optional=False, primary=True)
+                                          for s in self.stages if s.name in names))
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-friendly description (for results and provenance)."""
@@ -143,6 +151,7 @@ class FitPlan:
             "stages": [{"name": s.name, "channels": list(s.channels), "vary": list(s.vary),
                         "select": s.select.describe(), "loss": s.loss, "method": s.method,
                         "optional": s.optional, "after": list(s.after),
+                        "primary": s.primary,
                         "transient": s.transient}
                        for s in self.stages],
         }
@@ -150,6 +159,7 @@ class FitPlan:
 
 _STAGE_KEYS = {"name", "title", "channels", "vary", "select", "start", "bounds", "scale",
                "loss", "method", "starts", "optional", "after", "ordered", "requires",
+               "quadratic", "primary",
                "options", "transient", "relaxation", "once", "max_nfev"}
 _SELECT_KEYS = {"classes", "abs_max", "abs_min", "max_points"}
 
@@ -220,12 +230,8 @@ def _stage(raw: Mapping[str, Any], index: int) -> Stage:
         scale = {str(k): float(v) for k, v in scale.items()}
     else:
         raise ConfigError(f"{where}: scale must be one of {SCALINGS} or a table of numbers")
-    requires = {}
-    for channel, names in dict(raw.get("requires", {})).items():
-        if channel not in EXCITATION_CHANNELS:
-            raise ConfigError(f"{where}: requires.{channel}: not an excitation channel",
-                              hint=did_you_mean(channel, EXCITATION_CHANNELS))
-        requires[channel] = tuple(str(n) for n in names)
+    requires = _excitation(raw, "requires", where)
+    quadratic = _excitation(raw, "quadratic", where)
     bounds = {}
     for pname, pair in dict(raw.get("bounds", {})).items():
         if not (isinstance(pair, list) and len(pair) == 2):
@@ -250,12 +256,25 @@ def _stage(raw: Mapping[str, Any], index: int) -> Stage:
         after=tuple(str(n) for n in raw.get("after", ())),
         ordered=_ordered(raw.get("ordered", ()), where),
         requires=requires,
+        quadratic=quadratic,
+        primary=bool(raw.get("primary", False)),
         options=dict(raw.get("options", {})),
         transient=bool(raw.get("transient", False)),
         relaxation=tuple(str(n) for n in raw.get("relaxation", ())),
         once=bool(raw.get("once", False)),
         max_nfev=int(raw["max_nfev"]) if "max_nfev" in raw else None,
     )
+
+
+def _excitation(raw: Mapping[str, Any], key: str, where: str
+                ) -> dict[str, tuple[str, ...]]:
+    out = {}
+    for channel, names in dict(raw.get(key, {})).items():
+        if channel not in EXCITATION_CHANNELS:
+            raise ConfigError(f"{where}: {key}.{channel}: not an excitation channel",
+                              hint=did_you_mean(channel, EXCITATION_CHANNELS))
+        out[channel] = tuple(str(n) for n in names)
+    return out
 
 
 def _ordered(raw: Any, where: str) -> tuple[tuple[str, str], ...]:

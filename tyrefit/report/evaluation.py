@@ -5,7 +5,7 @@ measured wheel speed when there is one, and evaluates models whose slip is refer
 free rolling (``free_rolling_reference``: Gim, Fiala, Guo–Xu) at their own slip. A report
 that compared data with the model any other way would show residuals the fit never saw,
 so the report goes through the fitter's own prediction
-(:func:`tyrefit.fit.fitter.predict_steady`).
+(:func:`tyrefit.fit.problem.predict_steady`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from tyrefit.core import TyreModel, as_inputs
-from tyrefit.fit.fitter import predict_steady
+from tyrefit.fit.problem import predict_steady
 from tyrefit.params import ParameterSet
 
 

@@ -517,12 +517,6 @@ def _fit_warnings(doc) -> list[str]:
         if stage.get("status") == "failed" and not any(stage["name"] in w and "converge" in w
                                                        for w in out):
             out.append(f"stage {stage['name']} did not converge: {stage.get('message', '')}")
-        reasons: dict[str, list[str]] = {}
-        for name, why in (stage.get("frozen") or {}).items():
-            reasons.setdefault(why, []).append(name)
-        for why, names in reasons.items():
-            out.append(f"stage {stage['name']}: {len(names)} parameter(s) {why}: "
-                       + ", ".join(names))
     return out
 
 
@@ -548,10 +542,12 @@ def _parameter_table(doc, model, params: ParameterSet) -> tuple[list[list[Any]],
     fitted: dict[str, tuple[str, Mapping[str, Any]]] = {}
     frozen: dict[str, tuple[str, str]] = {}
     for stage in doc["stages"]:
-        for name, p in (stage.get("parameters") or {}).items():
-            fitted[name] = (stage["name"], p)
-            frozen.pop(name, None)
-        for name, why in (stage.get("frozen") or {}).items():
+        if stage.get("status") == "fitted":
+            for name, p in (stage.get("parameters") or {}).items():
+                fitted[name] = (stage["name"], p)
+                frozen.pop(name, None)
+        kept = {**(stage.get("frozen") or {}), **(stage.get("not_identified") or {})}
+        for name, why in kept.items():
             if name not in fitted:
                 frozen[name] = (stage["name"], why)
     changed = doc.get("changed_from_start") or {}

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from tyrefit.fit.fitter import ORDER_PREFIX
+from tyrefit.fit.problem import ORDER_PREFIX
 from tyrefit.params import ParameterSet
 
 #: finite-difference step as a fraction of the parameter's standard error
