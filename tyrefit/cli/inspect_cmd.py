@@ -43,8 +43,10 @@ _CORE = ("t", "fz", "alpha", "kappa", "gamma", "p", "vx", "fx", "fy", "mz", "mx"
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path),
               help="Draw the channels over time with the segments shaded (PNG, SVG or PDF).")
 @click.option("--tolerance", "tolerances", multiple=True, metavar="CHANNEL=VALUE",
-              help="Level tolerance, e.g. 'fz=150 N', 'gamma=0.2 deg', 'p=5 kPa', "
-              "'vx=1 km/h' (default: 100 N / 3 %, 0.25 deg, 3 kPa / 3 %, 0.5 m/s / 3 %).")
+              help="Level resolution, e.g. 'fz=150 N', 'gamma=0.2 deg', 'p=5 kPa', "
+              "'vx=1 km/h' (default: 100 N / 3 % of the largest value, 0.25 deg, "
+              "3 kPa / 3 %, 0.5 m/s / 3 %, or four times the noise of the smoothed "
+              "channel if larger).")
 @click.option("--min-hold", type=float, default=1.0, show_default=True,
               help="Shortest hold [s] that makes a level.")
 @overwrite_option
@@ -137,8 +139,10 @@ def render_text(report: dict[str, Any], *, list_segments: bool = False) -> str:
         if detail is None:
             lines.append(f"  {name:<6} not measured")
             continue
-        shown = ", ".join(f"{_show(name, v)} ({c})" for v, c in
-                          zip(detail["values"], detail["counts"], strict=True)) or "none held"
+        shown = ", ".join(
+            f"{_show(name, v)} ({c} rows in {_show(name, lo)}..{_show(name, hi)})"
+            for v, c, lo, hi in zip(detail["values"], detail["counts"], detail["lower"],
+                                    detail["upper"], strict=True)) or "none held"
         lines.append(f"  {name:<6} [{unit}] {shown}; tolerance "
                      f"{_show(name, detail['tolerance'])}")
     if report["ranges"]:
