@@ -13,8 +13,10 @@ are (:data:`RECIPES`); no per-model code.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -27,7 +29,10 @@ from tyrefit.params import ParameterSet
 
 @dataclass(frozen=True)
 class StartRecipe:
-    """Which parameters carry the nominal values and the stiffness/friction magnitudes."""
+    """Which parameters carry the nominal values and the stiffness/friction magnitudes;
+    ``geometry``: geometry and inertia items a template or the defaults supply (flagged
+    unless given); ``radius_scaled``: lengths scaled with the free radius when the start
+    is the template (they must stay below it, or keep their ratio to it)."""
 
     load: str = "FNOMIN"
     radius: str | None = "UNLOADED_RADIUS"
@@ -41,28 +46,50 @@ class StartRecipe:
     template: str | None = None
     limit_ranges: bool = False
     required: tuple[str, ...] = ("FNOMIN", "UNLOADED_RADIUS")
-    notes: tuple[str, ...] = field(default_factory=tuple)
+    geometry: tuple[str, ...] = ()
+    radius_scaled: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class StartNote:
+    """A note on the start values. ``kind``: ``nominal`` (where a nominal value came
+    from), ``geometry`` (given or read geometry), ``template_geometry`` (geometry and
+    inertia items that came from the template: ``severity`` ``warning``), ``radius``
+    (lengths scaled with the free radius), ``ranges`` (validity ranges), ``scaled``
+    (template scaled to the data), ``ignored`` (a given value the model has no place
+    for); ``parameters``: the names it concerns. ``str(note)`` is its text."""
+
+    text: str
+    kind: str
+    parameters: tuple[str, ...] = ()
+    severity: str = "info"
+
+    def __str__(self) -> str:
+        return self.text
 
 
 _MF = StartRecipe(pressure=("NOMPRES", "INFLPRES"), speed="LONGVL", cornering=("PKY1",),
                   longitudinal=("PKX1",), lateral_friction=("PDY1",),
                   longitudinal_friction=("PDX1",), vertical_stiffness="VERTICAL_STIFFNESS",
-                  template="mf61_pacejka_book_205_60R15.tir", limit_ranges=True)
+                  template="mf61_pacejka_book_205_60R15.tir", limit_ranges=True,
+                  geometry=("WIDTH", "ASPECT_RATIO", "RIM_RADIUS", "RIM_WIDTH", "MASS", "IXX",
+                            "IYY", "BELT_MASS", "BELT_IXX", "BELT_IYY"))
 _UA = StartRecipe(cornering=("CALPHA",), longitudinal=("CSLIP",),
                   lateral_friction=("UMAX", "UMIN"), vertical_stiffness="VERTICAL_STIFFNESS")
+_BRUSH = StartRecipe(cornering=("CALPHA",), longitudinal=("CSLIP",),
+                     vertical_stiffness="VERTICAL_STIFFNESS")
 
 #: model name -> recipe
 RECIPES: dict[str, StartRecipe] = {
     "mf52": _MF, "mf61": _MF, "mf62": _MF,
-    "gim": _UA, "fiala": _UA,
-    "brush": StartRecipe(cornering=("CALPHA",), longitudinal=("CSLIP",),
-                         lateral_friction=("MU",), vertical_stiffness="VERTICAL_STIFFNESS"),
-    "sakai": StartRecipe(cornering=("CALPHA",), longitudinal=("CSLIP",),
-                         lateral_friction=("MU_STATIC", "MU_DYNAMIC"),
-                         vertical_stiffness="VERTICAL_STIFFNESS"),
+    "gim": replace(_UA, geometry=("CARCASS_RADIUS",), radius_scaled=("CARCASS_RADIUS",)),
+    "fiala": replace(_UA, geometry=("WIDTH",)),
+    "brush": replace(_BRUSH, lateral_friction=("MU",)),
+    "sakai": replace(_BRUSH, lateral_friction=("MU_STATIC", "MU_DYNAMIC")),
     "guo_xu": StartRecipe(radius="R0", speed="LONGVL", cornering=("CY",),
                           longitudinal=("CX",), lateral_friction=("MU_M", "MU_S"),
-                          vertical_stiffness="CZ", required=("FNOMIN", "R0")),
+                          vertical_stiffness="CZ", required=("FNOMIN", "R0"),
+                          geometry=("B0",), radius_scaled=("RE",)),
 }
 
 #: slip windows for the small-slip slope and the pure-slip selections
@@ -70,6 +97,15 @@ _SLOPE_ALPHA = math.radians(1.5)
 _SLOPE_KAPPA = 0.015
 _PURE_KAPPA = 0.005
 _PURE_ALPHA = math.radians(0.3)
+
+#: smallest written slip ranges, |kappa| [-] and |alpha| [rad]: the limit mode clips the
+#: inputs to KPUMIN..KPUMAX and ALPMIN..ALPMAX, so ranges shrunk to small-slip data would
+#: clip every simulation (a wheel locks at kappa = -1)
+MIN_SLIP_RANGE = {"kappa": 1.0, "alpha": 0.5}
+#: margin around the data's slip, camber and pressure extents (fraction of the extent)
+RANGE_MARGIN = 0.1
+#: written load range: [0.5 min, 1.3 max] of the data's loads
+LOAD_RANGE = (0.5, 1.3)
 
 
 def template_params(model: TyreModel) -> ParameterSet:
@@ -94,46 +130,85 @@ def prepare_start(
     *,
     nominal: Mapping[str, float] | None = None,
     suggestions: Mapping[str, Mapping] | None = None,
-) -> tuple[ParameterSet, list[str]]:
+    geometry: Mapping[str, float] | None = None,
+) -> tuple[ParameterSet, list[StartNote]]:
     """Start parameters for fitting ``model`` to ``data``, and notes saying where each
-    nominal value came from and which guesses were made."""
+    nominal value came from, which guesses were made and which geometry came from the
+    template.
+
+    ``nominal``: FNOMIN, UNLOADED_RADIUS, NOMPRES, LONGVL in SI (or the model's own names
+    for them, such as guo_xu's R0); ``suggestions``: what the data suggest
+    (:func:`tyrefit.conditioning.suggest_nominals`); ``geometry``: WIDTH, RIM_RADIUS,
+    RIM_WIDTH, ASPECT_RATIO, ... in SI (for example :func:`geometry_from_size`). Geometry
+    also comes from the data's metadata: nominal values of the file (TYDEX constants, via
+    ``suggestions``) and a tyre size in its title (:func:`geometry_from_metadata`).
+    """
     recipe = RECIPES.get(model.name, StartRecipe())
-    notes: list[str] = []
+    notes: list[StartNote] = []
     params = start if start is not None else template_params(model)
     if start is not None and set(model.spec) - set(start):
         raise FitError("the start file is not for model " + model.name,
                        hint="use a start file of the same model (and version)")
+    read = geometry_from_metadata(data.metadata)
+    given_geometry = dict(geometry or {})
     values = _nominal_values(model, recipe, params, start is not None, nominal or {},
-                             suggestions or {}, notes)
+                             suggestions or {}, {**read, **given_geometry}, notes)
+    values.update(_geometry_values(model, recipe, start is None, given_geometry, read, notes))
+    if start is None:
+        values.update(_radius_scaled(recipe, params, values, notes))
     params = params.with_values(**values)
     if recipe.limit_ranges:
-        params = params.with_values(**_ranges(params, data.frame, widen_only=start
-                                              is not None))
+        ranges = _ranges(params, data.frame, start_file=start is not None)
+        params = params.with_values(**ranges)
+        notes.append(StartNote(
+            "validity ranges: " + ", ".join(f"{n} = {v:.4g}" for n, v in ranges.items())
+            + (" (the start file's widened to cover the data)" if start is not None else
+               " (the template's slip and camber ranges widened to cover the data; loads "
+               "and pressures from the data)"), "ranges", tuple(ranges)))
     if start is None:
         params = _scale_to_data(model, recipe, params, data.frame, notes)
     return params, notes
 
 
-def _nominal_values(model, recipe, params, from_file, nominal, suggestions, notes):
-    names = [recipe.load, recipe.radius, recipe.speed, *recipe.pressure[:1]]
+def _slots(recipe: StartRecipe) -> tuple[tuple[str, str | None], ...]:
+    """(generic name as in options and suggestions, the model's name) of each nominal."""
+    return (("FNOMIN", recipe.load), ("UNLOADED_RADIUS", recipe.radius),
+            ("LONGVL", recipe.speed), ("NOMPRES", recipe.pressure[0] if recipe.pressure
+                                       else None))
+
+
+def _nominal_values(model, recipe, params, from_file, nominal, suggestions, geometry,
+                    notes) -> dict[str, float]:
     out = {}
-    for name in [n for n in names if n and n in model.spec]:
-        key = {"R0": "UNLOADED_RADIUS"}.get(name, name)
-        if name in nominal:
-            out[name] = float(nominal[name])
-            notes.append(f"{name} = {out[name]:.6g} (given)")
+    slots = [(key, name) for key, name in _slots(recipe) if name and name in model.spec]
+    known = {k for pair in slots for k in pair}
+    for key in nominal:
+        if key not in known:
+            notes.append(StartNote(f"{key} = {nominal[key]:.6g} given, but model {model.name} "
+                                   "has no such nominal value: ignored", "ignored", (key,),
+                                   "warning"))
+    for key, name in slots:
+        given = nominal.get(name, nominal.get(key))
+        if given is not None:
+            out[name] = float(given)
+            source = "given"
         elif from_file and name not in params.defaulted:
-            notes.append(f"{name} = {params[name]:.6g} (start file)")
+            source = "start file"
         elif key in suggestions:
             out[name] = float(suggestions[key]["value"])
-            notes.append(f"{name} = {out[name]:.6g} ({suggestions[key]['source']})")
+            source = suggestions[key]["source"]
+        elif key in geometry:
+            out[name] = float(geometry[key])
+            source = "tyre size"
         elif name in recipe.required:
             raise FitError(
                 f"the nominal value {name} is needed and neither the options, a start file "
                 "nor the data give it",
                 hint=_nominal_hint(key))
         else:
-            notes.append(f"{name} = {params[name]:.6g} (template default)")
+            source = "template default"
+        notes.append(StartNote(f"{name} = {out.get(name, params[name]):.6g} ({source})",
+                               "nominal", (name,)))
     for extra in recipe.pressure[1:]:
         if recipe.pressure[0] in out and extra in model.spec:
             out[extra] = out[recipe.pressure[0]]
@@ -148,38 +223,93 @@ def _nominal_hint(name: str) -> str:
     }.get(name, f"pass it as an option or in a --start file ({name})")
 
 
-def _ranges(params: ParameterSet, frame: pd.DataFrame, widen_only: bool) -> dict:
-    """Magic Formula validity ranges covering the data (a little wider)."""
+def _geometry_values(model, recipe, from_template, given, read, notes) -> dict[str, float]:
+    """Geometry items given (first) or read from the data, and a warning naming the
+    template's geometry and inertia items that nothing replaced."""
+    out = {}
+    for source, values in (("given", given), ("from the data", read)):
+        for name, value in values.items():
+            if name in out or name == recipe.radius or name == "UNLOADED_RADIUS":
+                continue
+            if name in model.spec:
+                out[name] = float(value)
+                notes.append(StartNote(f"{name} = {out[name]:.6g} ({source})", "geometry",
+                                       (name,)))
+            elif source == "given":
+                notes.append(StartNote(f"{name} = {float(value):.6g} given, but model "
+                                       f"{model.name} has no such parameter: ignored",
+                                       "ignored", (name,), "warning"))
+    if from_template:
+        kept = tuple(n for n in recipe.geometry if n in model.spec and n not in out)
+        if kept:
+            notes.append(StartNote(
+                "geometry and inertia from the template, not from this tyre: "
+                + ", ".join(kept) + " (give them, e.g. --width/--rim-radius, or check them "
+                "before the file is used)", "template_geometry", kept, "warning"))
+    return out
+
+
+def _radius_scaled(recipe, params, values, notes) -> dict[str, float]:
+    """The template's ``radius_scaled`` lengths times new radius / template radius."""
+    if recipe.radius is None or recipe.radius not in values:
+        return {}
+    ratio = values[recipe.radius] / params[recipe.radius]
+    out = {n: params[n] * ratio for n in recipe.radius_scaled if n in params
+           and n not in values}
+    if out and ratio != 1.0:
+        notes.append(StartNote(
+            ", ".join(f"{n} = {v:.4g}" for n, v in out.items()) + f" (the template's, "
+            f"scaled with {recipe.radius})", "radius", tuple(out)))
+    return out if ratio != 1.0 else {}
+
+
+def _ranges(params: ParameterSet, frame: pd.DataFrame, start_file: bool) -> dict[str, float]:
+    """Magic Formula validity ranges: the data with a margin, never narrower than the
+    start's slip and camber ranges (the start file's or the template's), nor than
+    :data:`MIN_SLIP_RANGE`; loads and pressures cover the data, the nominal values and,
+    with a start file, its ranges."""
     out = {}
 
-    def span(channel, lo_name, hi_name, margin, floor=None):
-        if channel not in frame or lo_name not in params or hi_name not in params:
-            return
+    def extent(channel: str) -> tuple[float, float] | None:
+        if channel not in frame:
+            return None
         x = frame[channel].to_numpy(dtype=float)
         x = x[np.isfinite(x)]
-        if not x.size:
-            return
-        lo, hi = float(x.min()), float(x.max())
-        pad = margin * max(hi - lo, abs(hi), abs(lo), floor or 0.0)
-        lo, hi = lo - pad, hi + pad
-        if widen_only:
-            lo, hi = min(lo, params[lo_name]), max(hi, params[hi_name])
-        out[lo_name], out[hi_name] = lo, hi
+        return (float(x.min()), float(x.max())) if x.size else None
 
-    span("kappa", "KPUMIN", "KPUMAX", 0.1, 0.1)
-    span("alpha", "ALPMIN", "ALPMAX", 0.1, 0.1)
-    span("gamma", "CAMMIN", "CAMMAX", 0.1, 0.05)
-    span("p", "PRESMIN", "PRESMAX", 0.1)
-    if "fz" in frame and "FZMIN" in params:
-        fz = frame["fz"].to_numpy(dtype=float)
-        lo, hi = 0.5 * float(np.nanmin(fz)), 1.3 * float(np.nanmax(fz))
-        if widen_only:
-            lo, hi = min(lo, params["FZMIN"]), max(hi, params["FZMAX"])
-        out["FZMIN"], out["FZMAX"] = max(lo, 0.0), hi
-    for a, b in (("KPUMIN", "KPUMAX"), ("ALPMIN", "ALPMAX")):
-        if a in out:
-            limit = 1.0 if a == "KPUMIN" else math.pi / 2
-            out[a], out[b] = max(out[a], -limit), min(out[b], limit)
+    def cover(lo_name: str, hi_name: str, *spans: tuple[float, float] | None) -> None:
+        spans = tuple(s for s in spans if s is not None)
+        if lo_name in params and hi_name in params and spans:
+            out[lo_name] = min(s[0] for s in spans)
+            out[hi_name] = max(s[1] for s in spans)
+
+    def padded(span: tuple[float, float] | None, floor: float) -> tuple[float, float] | None:
+        if span is None:
+            return None
+        lo, hi = span
+        pad = RANGE_MARGIN * max(hi - lo, abs(hi), abs(lo), floor)
+        return lo - pad, hi + pad
+
+    def declared(lo_name: str, hi_name: str) -> tuple[float, float] | None:
+        return (params[lo_name], params[hi_name]) if lo_name in params else None
+
+    for channel, lo_name, hi_name in (("kappa", "KPUMIN", "KPUMAX"),
+                                      ("alpha", "ALPMIN", "ALPMAX")):
+        least = MIN_SLIP_RANGE[channel]
+        cover(lo_name, hi_name, padded(extent(channel), 0.0), (-least, least),
+              declared(lo_name, hi_name))
+    cover("CAMMIN", "CAMMAX", padded(extent("gamma"), 0.05), declared("CAMMIN", "CAMMAX"))
+    loads = extent("fz")
+    if loads is not None:
+        loads = (max(LOAD_RANGE[0] * loads[0], 0.0), LOAD_RANGE[1] * loads[1])
+    nominal_load = (params["FNOMIN"], params["FNOMIN"]) if "FNOMIN" in params else None
+    cover("FZMIN", "FZMAX", loads, nominal_load,
+          declared("FZMIN", "FZMAX") if start_file else None)
+    pressures = padded(extent("p"), 0.0)
+    if pressures is not None or start_file:
+        nominal_p = [(params[n], params[n]) for n in ("NOMPRES", "INFLPRES") if n in params]
+        cover("PRESMIN", "PRESMAX", pressures, *nominal_p,
+              declared("PRESMIN", "PRESMAX") if start_file else None)
     return out
 
 
@@ -208,14 +338,16 @@ def _scale_to_data(model, recipe, params, frame, notes, rounds: int = 3):
             break
         params = params.with_values(**changes)
     if lateral is None and longitudinal is None:
-        notes.append("no pure-slip sweeps to scale the template with: starting from the "
-                     "template values")
+        notes.append(StartNote("no pure-slip sweeps to scale the template with: starting "
+                               "from the template values", "scaled"))
     else:
         scaled = [*recipe.cornering, *recipe.longitudinal, *recipe.lateral_friction,
                   *recipe.longitudinal_friction]
-        notes.append("template scaled to the data (slope at the origin and peak at "
-                     f"{fz0:.0f} N): " + ", ".join(f"{n} = {params[n]:.4g}" for n in scaled
-                                                    if n in params))
+        notes.append(StartNote(
+            "template scaled to the data (slope at the origin and peak at "
+            f"{fz0:.0f} N): " + ", ".join(f"{n} = {params[n]:.4g}" for n in scaled
+                                          if n in params), "scaled",
+            tuple(n for n in scaled if n in params)))
     return params
 
 
@@ -259,4 +391,55 @@ def _scaled(model, params, names, ratio) -> dict:
         value = params[name] * min(max(r, -20.0), 20.0)
         if lo <= value <= hi and math.isfinite(value):
             out[name] = value
+    return out
+
+
+#: geometry items of the data's metadata (TYDEX constants), besides the tyre size
+_METADATA_GEOMETRY = ("WIDTH", "ASPECT_RATIO", "RIM_RADIUS", "RIM_WIDTH")
+INCH = 0.0254
+#: metric sizes: width [mm] / aspect ratio [%] or overall diameter [mm], construction
+#: letters (R, ZR, B, D or '-'), rim diameter [in]: "205/60 R15", "270/650R18"
+_METRIC_SIZE = re.compile(r"(?<![\d.])(\d{3})\s*/\s*(\d{2,3})\s*(?:Z?R|B|D|-)\s*"
+                          r"(\d{2}(?:\.\d)?)(?![\d.])", re.IGNORECASE)
+#: inch sizes: overall diameter x section width - rim diameter [in]: "18.0x6.0-10"
+_INCH_SIZE = re.compile(r"(?<![\d.])(\d{2}(?:\.\d+)?)\s*[x\u00d7]\s*(\d{1,2}(?:\.\d+)?)"
+                        r"\s*(?:-|R)\s*(\d{2}(?:\.\d)?)(?![\d.])", re.IGNORECASE)
+
+
+def geometry_from_size(text: str) -> dict[str, float]:
+    """WIDTH [m], ASPECT_RATIO [-], RIM_RADIUS [m] and UNLOADED_RADIUS [m] (the nominal
+    design radius) of the first tyre size in ``text``; {} when it names none.
+
+    Metric sizes ``205/60 R15``, ``255/55R20``, ``315/80 R22.5`` (width in mm, aspect
+    ratio in %, rim diameter in inches; ``270/650 R18``: overall diameter in mm) and inch
+    sizes ``18.0x6.0-10``, ``20.5x7.0-13``, ``18x7.5-10`` (overall diameter x section
+    width - rim diameter, inches) are understood.
+    """
+    metric = _METRIC_SIZE.search(text)
+    inch = _INCH_SIZE.search(text)
+    if metric and (not inch or metric.start() <= inch.start()):
+        width = float(metric.group(1)) / 1000.0
+        rim = float(metric.group(3)) * INCH / 2.0
+        second = float(metric.group(2))
+        radius = second / 2000.0 if second >= 200 else rim + width * second / 100.0
+    elif inch:
+        radius = float(inch.group(1)) * INCH / 2.0
+        width = float(inch.group(2)) * INCH
+        rim = float(inch.group(3)) * INCH / 2.0
+    else:
+        return {}
+    if not 0.0 < rim < radius or width <= 0.0:
+        return {}
+    return {"WIDTH": width, "ASPECT_RATIO": (radius - rim) / width, "RIM_RADIUS": rim,
+            "UNLOADED_RADIUS": radius}
+
+
+def geometry_from_metadata(metadata: Mapping[str, Any]) -> dict[str, float]:
+    """Geometry the measurement metadata state, SI: the tyre size in ``title`` (TTC-like
+    files: :func:`geometry_from_size`), overridden by the file's nominal values
+    (``nominal``: TYDEX constants RIM_RADIUS, RIM_WIDTH, UNLOADED_RADIUS)."""
+    out = geometry_from_size(str(metadata.get("title") or ""))
+    nominal = metadata.get("nominal") or {}
+    out.update({k: float(v) for k, v in nominal.items()
+                if k in (*_METADATA_GEOMETRY, "UNLOADED_RADIUS") and v is not None})
     return out

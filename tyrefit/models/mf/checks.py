@@ -86,6 +86,33 @@ def _range(lo: float, hi: float) -> np.ndarray:
     return np.linspace(lo, hi, GRID_POINTS)
 
 
+def shape_factors(P: SimpleNamespace, version: str, fz: np.ndarray, kappa: np.ndarray,
+                  alpha: np.ndarray, gamma: np.ndarray, p: np.ndarray
+                  ) -> dict[str, np.ndarray]:
+    """The Magic Formula shape factors and slip stiffnesses the checks test, at the
+    points ``fz`` [N], ``kappa`` [-], ``alpha`` [rad], ``gamma`` [rad], ``p`` [Pa] (equal
+    1-D arrays; speed LONGVL, no turn slip), with the limit checks off and E not capped.
+
+    ``P`` is :func:`tyrefit.models.mf.model.coefficients` of the parameter set. Keys:
+    Cx Dx Ex Kxk [N] (pure Fx), Cy Ey Kya [N/rad] (pure Fy), Bt Ct Et (pneumatic trail),
+    Bxa Exa Gxa (combined Fx weighting), Byk Eyk Gyk (combined Fy weighting).
+    """
+    zero = np.zeros_like(fz)
+    c = prepare(fz, kappa, alpha, gamma, zero, np.full_like(fz, P.LONGVL), p, P,
+                limits=False)
+    t = shared_terms(c, P, alpha_star=False)
+    lon = longitudinal_pure(c.fz, c.kappa, c.direction, t, P, cap_e=False)
+    lat = lateral_pure(lateral_base(c.fz, t, P, version), t, P, version, cap_e=False)
+    af = aligning_factors(c.fz, c.gamma, t, lat, P, cap_e=False)
+    lw = longitudinal_weight(c.kappa, t, P, cap_e=False)
+    wy = lateral_weight(c.kappa, c.fz, lat.muy, t, P, cap_e=False)
+    return {"Cx": lon.cx, "Dx": lon.dx, "Ex": lon.ex, "Kxk": lon.kxk,
+            "Cy": lat.cy, "Ey": lat.ey, "Kya": lat.kya,
+            "Bt": af.bt, "Ct": af.ct, "Et": af.et,
+            "Bxa": lw.bxa, "Exa": lw.exa, "Gxa": lw.gxa,
+            "Byk": wy.byk, "Eyk": wy.eyk, "Gyk": wy.gyk}
+
+
 def _grid(P: SimpleNamespace, version: str) -> _Grid:
     """All combinations of load, camber, pressure, slip and slip angle in the ranges,
     followed by the slips at the nominal condition (marked in ``nominal``)."""
@@ -101,20 +128,7 @@ def _grid(P: SimpleNamespace, version: str) -> _Grid:
                                   for a, b in zip(axes, nominal_axes, strict=True))
     nominal = np.zeros(fz.shape, dtype=bool)
     nominal[axes[0].size:] = True
-    zero = np.zeros_like(fz)
-    c = prepare(fz, kappa, alpha, gamma, zero, np.full_like(fz, P.LONGVL), p, P,
-                limits=False)
-    t = shared_terms(c, P, alpha_star=False)
-    lon = longitudinal_pure(c.fz, c.kappa, c.direction, t, P, cap_e=False)
-    lat = lateral_pure(lateral_base(c.fz, t, P, version), t, P, version, cap_e=False)
-    af = aligning_factors(c.fz, c.gamma, t, lat, P, cap_e=False)
-    lw = longitudinal_weight(c.kappa, t, P, cap_e=False)
-    wy = lateral_weight(c.kappa, c.fz, lat.muy, t, P, cap_e=False)
-    values = {"Cx": lon.cx, "Dx": lon.dx, "Ex": lon.ex, "Kxk": lon.kxk,
-              "Cy": lat.cy, "Ey": lat.ey, "Kya": lat.kya,
-              "Bt": af.bt, "Ct": af.ct, "Et": af.et,
-              "Bxa": lw.bxa, "Exa": lw.exa, "Gxa": lw.gxa,
-              "Byk": wy.byk, "Eyk": wy.eyk, "Gyk": wy.gyk}
+    values = shape_factors(P, version, fz, kappa, alpha, gamma, p)
     inputs = {"fz": fz, "gamma": gamma, "p": p, "kappa": kappa, "alpha": alpha}
     return _Grid(inputs, values, nominal)
 
