@@ -6,7 +6,14 @@ estimated, limit checks on, all 30 outputs (including kya_inst) at 10^3, 10^4, 1
 10^6 points. Target: 3.5 million points/s at 10^6 points. For context also: omega given,
 turn slip, MF 5.2 and MF 6.2 (secant loaded radius) at 10^5 points.
 
-Run ``python -m benchmarks.bench_mf`` from the project root (``--quick``: up to 10^5).
+Per-call overhead (issue 14): one evaluation of 100 points, pure Fy (``outputs=("fy",)``)
+and all outputs, with a new parameter set per call as a fit makes them (targets 50 us and
+150 us); and a finite-difference Jacobian of 30 columns on 300 points, as 31 calls and as
+one :meth:`~tyrefit.models.mf.model.MagicFormula.evaluate_varied` call on the points
+repeated 31 times.
+
+Run ``python -m benchmarks.bench_mf`` from the project root (``--quick``: up to 10^5;
+``--overhead``: only the per-call rows).
 """
 
 from __future__ import annotations
@@ -45,6 +52,47 @@ def _rate_row(name: str, tyre, n: int, target: float | None, quick: bool,
     return row(name, n, seconds, target=target, note=note)
 
 
+def _per_call_row(name: str, fn, calls: int, target_us: float | None, quick: bool) -> dict:
+    seconds = best_time(fn, repeat=3 if quick else 7, min_time=0.2 if quick else 1.0)
+    per_call = seconds / calls
+    return row(name, calls, seconds, "calls/s",
+               target=None if target_us is None else 1e6 / target_us,
+               note=f"{1e6 * per_call:.0f} us per call")
+
+
+def overhead_rows(quick: bool = False) -> list[dict]:
+    """Fixed cost of small evaluations: rows of 100 calls on 100 points each."""
+    tyre = load("mf61")
+    model, params = tyre.model, tyre.params
+    inputs = operating_points(params, 100)
+    sets = [params.with_values(PKY1=params["PKY1"] * (1.0 + 1e-9 * i)) for i in range(100)]
+    rows = [
+        _per_call_row("MF 6.1 100 points, pure Fy", lambda: [
+            model.evaluate(inputs, s, outputs=("fy",)) for s in sets], 100, 50.0, quick),
+        _per_call_row("MF 6.1 100 points, all outputs", lambda: [
+            model.evaluate(inputs, s) for s in sets], 100, 150.0, quick),
+    ]
+    names = sorted(model.per_point_parameters() & {n for n in params if n[:3] in (
+        "QBZ", "QDZ", "QEZ", "QHZ", "SSZ")})[:30]
+    points = operating_points(params, 300)
+    columns = len(names) + 1
+    tiled = points.take(np.tile(np.arange(300), columns))
+    varied = {}
+    for j, name in enumerate(names):
+        values = np.full((columns, 300), params[name])
+        values[j + 1] += 1e-8 * max(abs(params[name]), 1.0)
+        varied[name] = values.ravel()
+    steps = [params.with_values(**{name: varied[name][300 * (j + 1)]})
+             for j, name in enumerate(names)]
+    rows.append(_per_call_row(f"MF 6.1 Mz Jacobian {len(names)} columns x 300, calls",
+                              lambda: [model.evaluate(points, s, outputs=("mz",))
+                                       for s in [params, *steps]], 1, None, quick))
+    rows.append(_per_call_row(f"MF 6.1 Mz Jacobian {len(names)} columns x 300, one call",
+                              lambda: model.evaluate_varied(tiled, params, varied,
+                                                            outputs=("mz",)), 1, None, quick))
+    return rows
+
+
 def run(quick: bool = False) -> list[dict]:
     """Benchmark rows (see ``benchmarks/common.py``)."""
     mf61 = load("mf61")
@@ -59,8 +107,11 @@ def run(quick: bool = False) -> list[dict]:
     rows.append(_rate_row("MF 5.2 combined, all outputs", load("mf52"), context, None, quick))
     rows.append(_rate_row("MF 6.2 combined, all outputs", load("mf62"), context, None, quick,
                           note="secant loaded radius"))
-    return rows
+    return rows + overhead_rows(quick)
 
 
 if __name__ == "__main__":
-    print_table(run(quick="--quick" in sys.argv))
+    if "--overhead" in sys.argv:
+        print_table(overhead_rows(quick="--quick" in sys.argv))
+    else:
+        print_table(run(quick="--quick" in sys.argv))

@@ -167,3 +167,22 @@ def test_varied_parameters_in_blocks_and_checked(monkeypatch):
     with pytest.raises(InputError, match="values for 500 points"):
         tyre.model.evaluate_varied(inputs, tyre.params, {"PKY1": values[:10]})
     assert values.flags.writeable  # the caller's array is not touched
+
+
+def test_limit_checks_of_the_same_inputs_are_kept_per_limits():
+    tyre = tyrefit.load("mf61")
+    inputs = _grid(tyre.params, n=50)
+    first = tyre.model.evaluate(inputs, tyre.params, outputs=("fy", "alpha"))
+    again = tyre.model.evaluate(inputs, tyre.params, outputs=("fy", "alpha"))
+    assert np.array_equal(first["fy"], again["fy"])
+    assert not again["alpha"].flags.writeable  # kept arrays cannot be changed
+    narrow = tyre.params.with_values(ALPMAX=0.1)  # other limits: checked anew
+    clipped = tyre.model.evaluate(inputs, narrow, outputs=("fy",))
+    above = inputs.alpha > 0.1
+    assert above.any()
+    # (points slower than VXLOW have their slip angle scaled down before the check)
+    assert clipped.diagnostics["clipped"]["alpha"].sum() >= 0.8 * above.sum()
+    assert not first.diagnostics["clipped"]["alpha"].any()
+    fresh = tyre.model.evaluate(as_inputs(**inputs.as_dict()), narrow, outputs=("fy",))
+    np.testing.assert_array_equal(fresh["fy"], clipped["fy"])
+    assert not np.array_equal(fresh["fy"], first["fy"])

@@ -251,3 +251,21 @@ def test_errors():
     ok = evaluate_transient(NoSigma(), NoSigma().spec.make(), [0.0, 0.1], alpha=0.01,
                             sigma_x=0.1, sigma_y=0.3)
     assert ok.fy.shape == (2,)
+
+
+@pytest.mark.parametrize("lag", ["slip", "force"])
+def test_selected_outputs_equal_the_full_series(lag):
+    from tyrefit.tyre import default_params
+
+    model = models.get("mf61")
+    params = default_params(model)
+    t = np.arange(0.0, 2.0, 0.01)
+    alpha = np.radians(4.0) * np.sin(3.0 * t)
+    kappa = 0.05 * (t > 1.0)
+    full = evaluate_transient(model, params, t, fz=4000.0, vx=15.0, alpha=alpha,
+                              kappa=kappa, lag=lag)
+    part = evaluate_transient(model, params, t, fz=4000.0, vx=15.0, alpha=alpha,
+                              kappa=kappa, lag=lag, outputs=("fy", "mz"))
+    assert {"fy", "mz"} <= set(part) and "rl" not in part
+    for name in ("fy", "mz", *(("kappa_lag", "alpha_lag") if lag == "slip" else ())):
+        np.testing.assert_array_equal(part[name], full[name], err_msg=name)

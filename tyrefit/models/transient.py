@@ -37,12 +37,20 @@ Initial state: steady state at ``t[0]`` (``u = σ_x κ``, ``v = σ_y tan α``) u
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from tyrefit.conventions import INPUT_CHANNELS
-from tyrefit.core import TyreInputs, TyreModel, TyreOutputs, as_inputs, resolve_options
+from tyrefit.core import (
+    TyreInputs,
+    TyreModel,
+    TyreOutputs,
+    as_inputs,
+    resolve_options,
+    select_outputs,
+)
 from tyrefit.errors import InputError
 from tyrefit.params import ParameterSet
 
@@ -202,6 +210,7 @@ def evaluate_transient(
     kappa0: float | None = None,
     alpha0: float | None = None,
     restarts: Any = None,
+    outputs: Sequence[str] | None = None,
     **inputs_and_options: Any,
 ) -> TyreOutputs:
     """Time series of forces and moments with relaxation, for any model.
@@ -213,8 +222,10 @@ def evaluate_transient(
     ``mz`` (σ_y) of the steady-state outputs. ``sigma_x``/``sigma_y`` [m] override the
     model's relaxation lengths. ``restarts``: indices of samples where the lag starts
     afresh from the steady state (several independent runs in one call; ``kappa0`` and
-    ``alpha0`` then apply to the first run only). Two model calls in total, whatever the
-    length of ``t``.
+    ``alpha0`` then apply to the first run only). ``outputs``: the channels wanted (the
+    model is asked for just those, and for the relaxation lengths and wheel spin at the
+    kinematic slips; the slip lags are always returned). Two model calls in total,
+    whatever the length of ``t``.
     """
     if lag not in LAGS:
         raise InputError(f"lag must be one of {', '.join(LAGS)}, not {lag!r}")
@@ -225,6 +236,14 @@ def evaluate_transient(
                           if v is not None})
     if len(inputs) != n:
         inputs = inputs.take(np.zeros(n, dtype=int))
+    if outputs is not None:
+        outputs = (outputs,) if isinstance(outputs, str) else tuple(outputs)
+        kinematic = [name for name, given in (("sigma_x", sigma_x), ("sigma_y", sigma_y))
+                     if given is None]
+        kinematic.append("omega")
+        if lag == "force":
+            kinematic.extend(name for name in outputs if name not in kinematic)
+        options["outputs"] = tuple(kinematic)
     steady = model.evaluate(inputs, params, **options)
     s_x, s_y = (np.broadcast_to(np.asarray(v, dtype=float), (n,))
                 for v in _relaxation_lengths(model, steady, sigma_x, sigma_y))
@@ -235,12 +254,14 @@ def evaluate_transient(
     if lag == "force":
         data = dict(steady)
         for name, sig in (("fx", s_x), ("fy", s_y), ("mz", s_y)):
+            if name not in data:
+                continue
             lagged_force = np.empty(n)
             for a, b in runs:
                 lagged_force[a:b] = lag_in_distance(t[a:b], inputs.vx[a:b],
                                                     steady[name][a:b], sig[a:b], v_low=v_low)
             data[name] = lagged_force
-        return TyreOutputs(data, diagnostics)
+        return select_outputs(TyreOutputs(data, diagnostics), outputs)
     kappa_lag, alpha_lag = np.empty(n), np.empty(n)
     for i, (a, b) in enumerate(runs):
         kappa_lag[a:b], alpha_lag[a:b] = relax_slips(
@@ -248,6 +269,8 @@ def evaluate_transient(
             s_y[a:b], v_low=v_low, kappa0=kappa0 if i == 0 else None,
             alpha0=alpha0 if i == 0 else None)
     lagged = _lagged_inputs(inputs, steady, kappa_lag, alpha_lag)
+    if outputs is not None:
+        options["outputs"] = outputs
     out = model.evaluate(lagged, params, **options)
     data = dict(out)
     data["kappa_lag"] = kappa_lag

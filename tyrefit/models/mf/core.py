@@ -94,6 +94,7 @@ def evaluate_arrays(fz: np.ndarray, kappa: np.ndarray, alpha: np.ndarray, gamma:
                     P, version: str, *, turn_slip_on: bool = False,
                     alpha_star: bool = False, limits: bool = True, emit: Emit | None = None,
                     outputs: frozenset[str] | None = None,
+                    prepared: tuple[Conditions, Terms] | None = None,
                     ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Evaluate the Magic Formula ``version`` at the operating points.
 
@@ -106,15 +107,19 @@ def evaluate_arrays(fz: np.ndarray, kappa: np.ndarray, alpha: np.ndarray, gamma:
     empty dict when every output went to ``emit(name, array)`` instead) and per-point
     diagnostics: ``clipped`` masks (a dict), ``low_speed``, and where the radii were
     evaluated ``omega_converged`` and ``rl_converged``. An output may be an input array
-    itself (an input passed on unchanged).
+    itself (an input passed on unchanged). ``prepared``: the :func:`prepare` and
+    :func:`shared_terms` of these inputs and coefficients, when the caller has them.
     """
     out: dict[str, np.ndarray] = {}
     put = out.__setitem__ if emit is None else emit
     want = parts_for(outputs)
     wanted = frozenset(OUTPUTS) if outputs is None else outputs
     n = fz.shape[0]
-    c = prepare(fz, kappa, alpha, gamma, phit, vx, p, P, limits=limits)
-    t = shared_terms(c, P, alpha_star=alpha_star)
+    if prepared is None:
+        c = prepare(fz, kappa, alpha, gamma, phit, vx, p, P, limits=limits)
+        t = shared_terms(c, P, alpha_star=alpha_star)
+    else:
+        c, t = prepared
     for name, value in (("fz", c.fz_free), ("kappa", c.kappa_out), ("alpha", c.alpha_out),
                         ("gamma", gamma), ("phit", c.phit), ("vx", vx), ("p", c.p)):
         put(name, value)

@@ -18,7 +18,13 @@ import numpy as np
 
 from tyrefit.core import ModelOption, TyreInputs, TyreOutputs, resolve_options
 from tyrefit.errors import InputError, did_you_mean
-from tyrefit.models.mf.conditions import CLIPPED_INPUTS, prepare, shared_terms
+from tyrefit.models.mf.conditions import (
+    CLIPPED_INPUTS,
+    Conditions,
+    Terms,
+    prepare,
+    shared_terms,
+)
 from tyrefit.models.mf.core import OUTPUTS, evaluate_arrays
 from tyrefit.models.mf.forces import (
     camber_stiffness,
@@ -152,6 +158,42 @@ def coefficients(params: ParameterSet, spec: ParameterSpec) -> SimpleNamespace:
     return P
 
 
+_CONDITION_TERMS = ("VXLOW", "ALPMIN", "ALPMAX", "CAMMIN", "CAMMAX", "FZMIN", "FZMAX",
+                    "PRESMIN", "PRESMAX", "KPUMIN", "KPUMAX", "LFZO", "FNOMIN", "NOMPRES")
+"""The coefficients :func:`prepare` and :func:`shared_terms` read (scalars always)."""
+_prepared: dict[int, tuple[TyreInputs, tuple, tuple[Conditions, Terms]]] = {}
+
+
+def _frozen(value: Any, inputs: tuple[np.ndarray, ...]) -> None:
+    """Make an array of the prepared conditions read-only, unless it is an input."""
+    if isinstance(value, np.ndarray) and not any(value is a for a in inputs):
+        value.flags.writeable = False
+
+
+def _prepare_once(inputs: TyreInputs, P: SimpleNamespace, limits: bool,
+                  alpha_star: bool) -> tuple[Conditions, Terms]:
+    """:func:`prepare` and :func:`shared_terms` of ``inputs``, kept for the latest
+    :data:`_RECENT_SIZE` input sets (a fit evaluates the same inputs many times). The
+    kept arrays are read-only; the inputs are treated as immutable (as every
+    :class:`TyreInputs` made by :func:`~tyrefit.core.as_inputs` is used)."""
+    key = (limits, alpha_star, *(getattr(P, name) for name in _CONDITION_TERMS))
+    hit = _prepared.get(id(inputs))
+    if hit is not None and hit[0] is inputs and hit[1] == key:
+        return hit[2]
+    c = prepare(inputs.fz, inputs.kappa, inputs.alpha, inputs.gamma, inputs.phit, inputs.vx,
+                inputs.p, P, limits=limits)
+    t = shared_terms(c, P, alpha_star=alpha_star)
+    given = (inputs.fz, inputs.kappa, inputs.alpha, inputs.gamma, inputs.phit, inputs.vx,
+             inputs.p, inputs.omega)
+    for value in (*(getattr(c, f) for f in c.__slots__), *c.clipped.values(),
+                  *(getattr(t, f) for f in t.__slots__)):
+        _frozen(value, given)
+    if len(_prepared) >= _RECENT_SIZE:
+        _prepared.pop(next(iter(_prepared)), None)
+    _prepared[id(inputs)] = (inputs, key, (c, t))
+    return c, t
+
+
 @lru_cache(maxsize=64)
 def _selection(outputs: tuple[str, ...]) -> tuple[str, ...]:
     """The channels ``outputs`` names, checked and without repeats."""
@@ -223,7 +265,8 @@ class MagicFormula:
         Fx nor the radii; the values are those of the full evaluation, to the last bit);
         ``diagnostics`` holds ``clipped`` (input name → mask) and the masks
         ``low_speed`` and, where the radii were evaluated, ``omega_converged`` and
-        ``rl_converged``.
+        ``rl_converged``. The limit checks of the same ``inputs`` object are done once
+        and kept (inputs are not to be changed in place between calls).
         """
         return self._evaluate(inputs, coefficients(params, self.spec), {}, outputs, options)
 
@@ -278,8 +321,9 @@ class MagicFormula:
         flags = {"turn_slip_on": bool(opts["turn_slip"]),
                  "alpha_star": bool(opts["alpha_star"]), "limits": bool(opts["limits"])}
         if n <= BLOCK:
+            prepared = _prepare_once(inputs, P, flags["limits"], flags["alpha_star"])
             out, diag = evaluate_arrays(*arrays.values(), P, self.version, outputs=wanted,
-                                        **flags)
+                                        prepared=prepared, **flags)
         else:
             out, diag = self._evaluate_blocks(arrays, n, P, varied, flags, names)
         for name in _PASSED:  # the inputs themselves, read-only
