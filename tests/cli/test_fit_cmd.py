@@ -94,7 +94,7 @@ def test_start_file_of_another_model(rig_file, tmp_path):
 def test_non_convergence_exits_3_and_writes_no_fitted_file(rig_file, tmp_path):
     plan = tmp_path / "plan.toml"
     plan.write_text('[plan]\nmodel = "gim"\n[[stage]]\nname = "s"\nchannels = ["fy"]\n'
-                    'vary = ["CALPHA", "UMAX", "UMIN"]\nmax_nfev = 2\n'
+                    'vary = ["CALPHA", "UMAX", "UMIN"]\nmax_nfev = 2\nprimary = true\n'
                     'select = { classes = ["alpha_sweep"] }\n')
     out, js = tmp_path / "x.tir", tmp_path / "r.json"
     result = _run("fit", rig_file, "--model", "gim", "--plan", plan, "-o", out,
@@ -138,7 +138,7 @@ def test_missing_channel_is_reported(tmp_path):
 
 def test_a_cornering_run_alone_fits_the_lateral_stages(tmp_path):
     """A cornering round (no slip-ratio sweeps), as labs deliver it apart from the
-    drive/brake round: the Magic Formula fits Fy0, Mz0, Mx and My, skips the longitudinal
+    drive/brake round: the Magic Formula fits Fy0, Mz0 and My, skips the longitudinal
     and combined stages with their reasons, and keeps their start values."""
     data = tmp_path / "cornering.csv"
     made = _run("sweep", tyrefit.resources.tyres_dir() / "mf61_fsae_defaults.tir",
@@ -148,8 +148,10 @@ def test_a_cornering_run_alone_fits_the_lateral_stages(tmp_path):
     result = _run("fit", data, "--model", "mf61", "-o", out, "--json", doc, "-q")
     assert result.exit_code == 0, result.output
     stages = {s["name"]: s for s in json.loads(doc.read_text())["stages"]}
-    for name in ("fy0", "mz0", "mx", "my"):
+    for name in ("fy0", "mz0", "my"):
         assert stages[name]["status"] == "fitted", name
+    # this tyre's Mx (about 1 N m) is at the rig's sensor noise: not identified, and said
+    assert stages["mx"]["status"] in ("fitted", "not identified")
     assert "no segment of class kappa_sweep" in stages["fx0"]["reason"]
     for name in ("fx_combined", "fy_combined"):
         assert stages[name]["reason"] == "builds on stage fx0, which was skipped"

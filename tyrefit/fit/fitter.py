@@ -24,9 +24,10 @@ import numpy as np
 from tyrefit import __version__
 from tyrefit.core import TyreModel
 from tyrefit.errors import ConfigError, FitError, did_you_mean
-from tyrefit.fit.data import HELD_CHANNELS, SLIP_SPAN, FitData, excitation, inputs_from
+from tyrefit.fit.data import FitData, inputs_from
 from tyrefit.fit.plan import FitPlan, Stage
 from tyrefit.fit.problem import ORDER_PREFIX, StageProblem, channel_metrics, predict_steady
+from tyrefit.fit.qualify import qualify
 from tyrefit.fit.result import ChannelMetrics, FitResult, Held, StageResult, VariedParameter
 from tyrefit.fit.solve import SolveOutcome, minimise
 from tyrefit.fit.statistics import (
@@ -51,7 +52,7 @@ from tyrefit.params import ParameterSet
 
 DYNAMICS = ("auto", "steady", "transient")
 #: rounds of "reset what is not identified, refit the rest" per stage
-IDENTIFY_ROUNDS = 3
+IDENTIFY_ROUNDS = 2
 
 ProgressFn = Callable[[str], None]
 
@@ -88,7 +89,7 @@ def fit(
     is an error. A stage that does not converge keeps its start values; the fit fails
     (``FitResult.success`` False) only when a *primary* stage fails.
     """
-    plan = _for_model(model, plan)
+    plan = for_model(model, plan)
     _check_plan(model, plan, start)
     if dynamics not in DYNAMICS:
         raise ConfigError(f"dynamics must be one of {', '.join(DYNAMICS)}, not {dynamics!r}")
@@ -220,38 +221,6 @@ def headline_metrics(model: TyreModel, params: ParameterSet, data: FitData,
     return channel_metrics(targets, predicted)
 
 
-def not_excited(stage: Stage, rows) -> dict[str, Held]:
-    """The stage's parameters whose excitation ``rows`` lack: a held channel with fewer
-    than 2 held levels (3 for a term in :attr:`Stage.quadratic`), a slip channel whose
-    span is below :data:`~tyrefit.fit.data.SLIP_SPAN`."""
-    found = excitation(rows)
-    held: dict[str, Held] = {}
-    for needed, table in ((2, stage.requires), (3, stage.quadratic)):
-        for channel, names in table.items():
-            if channel in HELD_CHANNELS:
-                levels = int(found.get(channel, 0))
-                if levels >= needed:
-                    continue
-                reason = (f"the data hold {levels} level{'s' * (levels != 1)} of {channel}; "
-                          f"its term needs {needed}")
-                detail = {"levels": levels, "needed": needed}
-            else:
-                span = found.get(channel, 0.0)
-                if span >= SLIP_SPAN[channel]:
-                    continue
-                reason = (f"{channel} spans {_show(channel, span)}; its term needs a sweep "
-                          f"of at least {_show(channel, SLIP_SPAN[channel])}")
-                detail = {"span": span, "needed": SLIP_SPAN[channel]}
-            for name in names:
-                if name in stage.vary and name not in held:
-                    held[name] = Held(name, "not excited", reason, channel, detail)
-    return held
-
-
-def _show(channel: str, value: float) -> str:
-    return f"{math.degrees(value):.3g} deg" if channel == "alpha" else f"{value:.3g}"
-
-
 def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterSet,
                start: ParameterSet, rng: np.random.Generator
                ) -> tuple[StageResult, ParameterSet]:
@@ -259,27 +228,18 @@ def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterS
     t0 = time.perf_counter()
     base = {"name": stage.name, "title": stage.title, "selection": stage.select.describe(),
             "primary": stage.primary}
-    if stage.transient and data.metadata.get("mode") == "steady":
-        reason = "the data are steady-state: they hold no relaxation information"
+    q = qualify(stage, data)
+    rows, held = q.rows, dict(q.held)
+    if q.reason:
         if stage.optional:
-            return StageResult(status="skipped", reason=reason, **base), params
-        raise FitError(f"stage '{stage.name}': {reason}",
-                       hint="fit relaxation lengths on transient measurements")
-    rows, why_empty = data.select(stage.select, stage.channels, series=stage.transient)
-    if rows.empty:
-        reason = f"no qualifying data: {why_empty or base['selection']}"
-        if stage.optional:
-            return StageResult(status="skipped", reason=reason, **base), params
-        raise FitError(f"stage '{stage.name}' ({stage.title or 'no title'}): {reason}",
+            return StageResult(status="skipped", reason=q.reason, held=tuple(held.values()),
+                               n_points=len(rows), **base), params
+        raise FitError(f"stage '{stage.name}' ({stage.title or 'no title'}): {q.reason}",
                        hint="check the data with 'tyrefit inspect', or drop the stage from "
                        "the plan (--stages)")
-    held = not_excited(stage, rows)
     free = [n for n in stage.vary if n not in held]
     base["n_points"] = len(rows)
     base["segments"] = tuple(sorted(set(rows["segment"].astype(int))))
-    if not free:
-        return StageResult(status="skipped", reason="the data excite none of the stage's "
-                           "parameters", held=tuple(held.values()), **base), params
     seeded = params.with_values(**stage.start) if stage.start else params
     problem = StageProblem(model, seeded, rows, stage, data.series)
     outcome = minimise(problem, _lm_parameters(model, stage, seeded, free), stage, rng)
@@ -375,7 +335,7 @@ def _lm_parameters(model: TyreModel, stage: Stage, seeded: ParameterSet, free: l
     return lm_params
 
 
-def _for_model(model: TyreModel, plan: FitPlan) -> FitPlan:
+def for_model(model: TyreModel, plan: FitPlan) -> FitPlan:
     """A family plan (``model = "mf"``) names parameters of every member; keep the ones
     this member has. Names no member knows stay, so that typos are still caught."""
     from dataclasses import replace

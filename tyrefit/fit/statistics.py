@@ -4,9 +4,10 @@ The covariance of the varied parameters is ``(JᵀJ)⁻¹ χ²/(N − n)`` (as l
 from the Jacobian of the stage's residuals at the result. A parameter is *not identified*
 when the data cannot determine it: its standard error exceeds
 :data:`STDERR_RATIO` × max(|value|, |start|, :data:`STDERR_FLOOR`), it is the less
-determined member of a pair correlated beyond :data:`CORRELATION_LIMIT`, or it belongs
-to a direction of the scaled Jacobian whose singular value is below :data:`SINGULAR`
-of the largest (an exactly degenerate group: every member). A stage whose fit explains
+determined member of a pair correlated beyond :data:`CORRELATION_LIMIT`, or it leads a
+direction of the scaled Jacobian whose singular value is below :data:`SINGULAR` of the
+largest (a degenerate direction); parameters are set aside one at a time, worst first
+(:func:`identifiability`). A stage whose fit explains
 less than :data:`MIN_R2` of the variance of its data, or whose signal is at the noise
 level of the measurement, is not identified as a whole.
 """
@@ -21,14 +22,13 @@ import lmfit
 import numpy as np
 import pandas as pd
 
+from tyrefit.fit.problem import ORDER_PREFIX
 from tyrefit.fit.result import ChannelMetrics, Covariance, Held
 
 STDERR_RATIO = 10.0
 STDERR_FLOOR = 0.01
 CORRELATION_LIMIT = 0.99
 SINGULAR = 1e-7
-#: share of a singular vector that names a parameter as a member of a degenerate group
-MEMBER_SHARE = 0.2
 MIN_R2 = 0.5
 #: the data's spread must exceed this many times the noise of one sample
 SIGNAL_TO_NOISE = 2.0
@@ -107,73 +107,70 @@ def identifiability(residual, lm_params: lmfit.Parameters, names: Sequence[str],
     ``names``: the stage's free model parameters; ``starts``: their start values;
     ``covar``/``var_names``: lmfit's covariance of the variables when it has one.
 
-    A degenerate direction of the scaled Jacobian names one parameter, its largest
-    member (the others then determine the combination): when there is one, only those
-    are returned, and the caller refits before the covariance is judged."""
+    Parameters are judged one at a time, worst first, on the Jacobian at the result:
+    the worst offender (a member of a degenerate direction, else the largest standard
+    error relative to its size, else the less determined member of a pair correlated
+    beyond :data:`CORRELATION_LIMIT`) is set aside and the others judged again with it
+    fixed (the covariance of the rest given it), until every remaining parameter passes.
+    Returns the covariance of all ``names`` when none is set aside."""
     var_names = list(var_names) or variables(lm_params)
     base = residual(lm_params)
     jac = jacobian(residual, lm_params, var_names, base)
-    values = {n: float(lm_params[n].value) for n in names}
-    typical = np.array([max(abs(lm_params[v].value), STDERR_FLOOR) for v in var_names])
-    degenerate = [(var_names[i], [var_names[k] for k in partners])
-                  for i, partners in _degenerate(jac * typical) if var_names[i] in values]
-    if degenerate:
-        return Identifiability(None, tuple(
-            Held(name, "not identified", "the data cannot tell it from "
-                 + (", ".join(partners) if partners else "a change of the other parameters")
-                 + " (a degenerate direction of the Jacobian)",
-                 detail={"test": "singular", "partners": partners})
-            for name, partners in degenerate))
+    dof = base.size - len(var_names)
+    scale2 = float(base @ base) / dof if dof > 0 else math.nan
+    model_name = {v: v.removeprefix(ORDER_PREFIX) for v in var_names}
+    size = np.array([max(abs(lm_params[v].value),
+                         0.0 if v.startswith(ORDER_PREFIX) else abs(starts.get(v, 0.0)),
+                         STDERR_FLOOR) for v in var_names])
+    info = (jac * size).T @ (jac * size)    # information of the relative parameters
+    remaining = list(range(len(var_names)))
+    held: dict[str, Held] = {}
+    while remaining and math.isfinite(scale2):
+        worst = _worst(info[np.ix_(remaining, remaining)], scale2)
+        if worst is None:
+            break
+        index, test, detail, reason = worst
+        name = model_name[var_names[remaining[index]]]
+        if "partner" in detail:
+            detail["partner"] = model_name[var_names[remaining[detail["partner"]]]]
+            reason = reason.format(partner=detail["partner"])
+        held[name] = Held(name, "not identified", reason, detail={"test": test, **detail})
+        del remaining[index]
+    if held:
+        return Identifiability(None, tuple(held.values()))
     if covar is None:
         covar = variable_covariance(jac, base)
-    if covar is None:
-        return Identifiability(None, ())
-    cov = parameter_covariance(lm_params, var_names, covar, names)
-    held: dict[str, Held] = {}
-    relative = {}
-    for name, err in zip(names, cov.stderr(), strict=True):
-        size = max(abs(values[name]), abs(starts.get(name, 0.0)), STDERR_FLOOR)
-        relative[name] = err / size if math.isfinite(err) else math.inf
-        if relative[name] > STDERR_RATIO:
-            held[name] = Held(name, "not identified",
-                              f"standard error {err:.3g} is more than {STDERR_RATIO:g} times "
-                              f"its size {size:.3g}",
-                              detail={"test": "stderr", "stderr": _finite(err),
-                                      "size": size})
-    for a, b, r in sorted(cov.correlations(), key=lambda c: -abs(c[2])):
-        if abs(r) <= CORRELATION_LIMIT or a in held or b in held:
-            continue
-        worse, partner = (a, b) if relative[a] >= relative[b] else (b, a)
-        held[worse] = Held(worse, "not identified",
-                           f"correlated {r:+.4f} with {partner}: the data determine only "
-                           "their combination",
-                           detail={"test": "correlation", "partner": partner, "r": r})
-    return Identifiability(cov, tuple(held.values()))
+    cov = (parameter_covariance(lm_params, var_names, covar, names)
+           if covar is not None else None)
+    return Identifiability(cov, ())
 
 
-def _degenerate(jac: np.ndarray) -> list[tuple[int, list[int]]]:
-    """For each direction whose singular value is below :data:`SINGULAR` of the
-    largest: its largest member and the other members (share above
-    :data:`MEMBER_SHARE`)."""
-    if jac.size == 0 or not np.all(np.isfinite(jac)):
-        return []
-    _, s, vt = np.linalg.svd(jac, full_matrices=False)
-    if s.size == 0 or s[0] <= 0:
-        return [(0, [])]
-    out: list[tuple[int, list[int]]] = []
-    taken: set[int] = set()
-    for value, vector in zip(s, vt, strict=True):
-        if value >= SINGULAR * s[0]:
-            continue
-        share = np.abs(vector)
-        share[list(taken)] = 0.0
-        lead = int(np.argmax(share))
-        if share[lead] <= 0:
-            continue
-        taken.add(lead)
-        out.append((lead, [int(k) for k in np.flatnonzero(share > MEMBER_SHARE)
-                           if k != lead]))
-    return out
+def _worst(info: np.ndarray, scale2: float) -> tuple[int, str, dict, str] | None:
+    """The worst-determined relative parameter of an information matrix ``JᵀJ`` (in
+    units of each parameter's size), or None when all pass."""
+    w, v = np.linalg.eigh(info)
+    if w[-1] <= 0:
+        return 0, "singular", {}, "the data do not depend on it"
+    if w[0] < SINGULAR ** 2 * w[-1]:
+        return (int(np.argmax(np.abs(v[:, 0]))), "singular", {},
+                "the data cannot tell it from a change of the other parameters (a "
+                "degenerate direction of the Jacobian)")
+    cov = np.linalg.inv(info) * scale2
+    relative = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    worst = int(np.argmax(relative))
+    if relative[worst] > STDERR_RATIO:
+        return (worst, "stderr", {"relative_stderr": float(relative[worst])},
+                f"standard error {relative[worst]:.3g} times its size (more than "
+                f"{STDERR_RATIO:g})")
+    r = cov / np.outer(relative, relative)
+    np.fill_diagonal(r, 0.0)
+    i, k = np.unravel_index(int(np.argmax(np.abs(r))), r.shape)
+    if abs(r[i, k]) > CORRELATION_LIMIT:
+        worse, partner = (i, k) if relative[i] >= relative[k] else (k, i)
+        return (int(worse), "correlation", {"partner": int(partner), "r": float(r[i, k])},
+                f"correlated {r[i, k]:+.4f} with {{partner}}: the data determine only "
+                "their combination")
+    return None
 
 
 def noise_level(series: pd.DataFrame | None, segments: Sequence[int], channel: str
