@@ -207,3 +207,24 @@ def test_conditioned_rows_carry_their_segments_levels(run, options):
 def test_level_columns_are_nan_without_the_channel(run):
     c = condition(Measurement(data=run.data.drop(columns=["p"])))
     assert c.data["p_level"].isna().all() and held_level_count(c.data, "p") == 0
+
+
+def test_a_drifting_fsae_cornering_run_keeps_three_loads_through_condition():
+    """676/893/1118 N held with drift and slip dips, slow ramps between them: every
+    slip-angle sweep is kept and carries its own load level."""
+    fz, dt, truth = held_channel([676.0, 893.0, 1118.0], hold=30.0, slip_dip=0.06, seed=7)
+    t = np.arange(fz.size) * dt
+    hold_start = np.maximum.accumulate(np.where(np.isnan(truth), t, 0.0))
+    local = (t - hold_start) % 15.0                # per 15 s: 3 s rolling, one 12 s sweep
+    alpha = np.where(local > 3.0, np.radians(10.0) * np.sin(2 * np.pi * (local - 3) / 12),
+                     0.0)
+    alpha[np.isnan(truth)] = 0.0
+    data = pd.DataFrame({"t": t, "fz": fz, "alpha": alpha, "kappa": 0.0, "gamma": 0.0,
+                         "p": 83e3 + 3e3 * t / t[-1], "vx": 11.1,
+                         "fy": -fz * np.tanh(8 * alpha)})
+    c = condition(Measurement(data=data))
+    sweeps = c.data.loc[c.data["segment_class"] == "alpha_sweep"]
+    assert held_level_count(sweeps, "fz") == 3 and held_level_count(c.data, "p") == 1
+    np.testing.assert_allclose(np.unique(sweeps["fz_level"]), [676, 893, 1118], rtol=0.05)
+    kept = c.segments.loc[c.segments["kept"] & (c.segments["class"] == "alpha_sweep")]
+    assert len(kept) == 6 and kept["n"].sum() > 0.95 * np.sum(np.isfinite(truth) & (local > 3))
