@@ -154,6 +154,9 @@ def test_geometry_from_the_title_of_the_data():
     given, _ = prepare_start(MF.model, data, None, nominal=NOMINAL,
                              geometry={"WIDTH": 0.16})
     assert given["WIDTH"] == 0.16 and given["UNLOADED_RADIUS"] == 0.26
+    # a start file's geometry stands: the size of a title replaces only the template's
+    from_file, _ = prepare_start(MF.model, data, MF.params)
+    assert from_file["WIDTH"] == MF.params["WIDTH"] != pytest.approx(6.0 * INCH)
 
 
 @pytest.mark.parametrize(("text", "width", "aspect", "rim", "radius"), [

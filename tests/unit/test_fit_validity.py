@@ -69,6 +69,8 @@ def test_a_valid_tyre_has_zero_penalty_of_fixed_finite_length(stage):
     ("fy0", {"PCY1": -0.2}, "Cy"),
     ("fy0", {"PKY1": -27.0}, "Kya"),
     ("fx_combined", {"RCX1": 1.6}, "Gxa"),
+    # Bxa largest at zero slip ratio: Gxa fails only there (a fitted FSAE file)
+    ("fx_combined", {"RCX1": 1.46, "RBX1": 8.3, "RBX2": 36.5, "RBX3": 0.0}, "Gxa"),
     ("fy_combined", {"RBY1": -5.0, "RBY2": 0.0, "RBY3": 0.0, "RBY4": 0.0}, "Byk"),
     ("mz0", {"QEZ1": 2.0, "QEZ2": 0.0, "QEZ3": 0.0, "QEZ4": 0.0, "QEZ5": 0.0}, "Et"),
 ])

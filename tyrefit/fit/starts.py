@@ -1,8 +1,13 @@
 """Start values for a fit: nominal values checked before fitting, and model-aware guesses.
 
-Nominal values (FNOMIN, UNLOADED_RADIUS, NOMPRES, LONGVL for the Magic Formula) come, in
-this order, from options, a start file, or the data (:func:`tyrefit.conditioning.
-suggest_nominals`); a missing one is an error with a suggestion. Without a start file
+Nominal values (FNOMIN, UNLOADED_RADIUS, NOMPRES, LONGVL for the Magic Formula; each
+model's own names for them, such as guo_xu's R0) come, in this order, from options, a
+start file, or the data (:func:`tyrefit.conditioning.suggest_nominals`); a missing one is
+an error with a suggestion. Geometry (WIDTH, RIM_RADIUS, ...) comes from options, a start
+file, or the data's metadata (a tyre size such as "205/60 R15" or "18.0x6.0-10" in a
+title: :func:`geometry_from_size`); what still comes from the template is named in a
+warning note (:class:`StartNote`). Magic Formula validity ranges cover the data with a
+margin and are never narrower than the start's (:func:`_ranges`). Without a start file
 the model's template is scaled to the data: the parameters proportional to the cornering
 and slip stiffness and to the friction are multiplied by the ratio of the value the data
 show (slope at the origin, peak force / load at the nominal load) to the value the model
@@ -139,9 +144,11 @@ def prepare_start(
     ``nominal``: FNOMIN, UNLOADED_RADIUS, NOMPRES, LONGVL in SI (or the model's own names
     for them, such as guo_xu's R0); ``suggestions``: what the data suggest
     (:func:`tyrefit.conditioning.suggest_nominals`); ``geometry``: WIDTH, RIM_RADIUS,
-    RIM_WIDTH, ASPECT_RATIO, ... in SI (for example :func:`geometry_from_size`). Geometry
-    also comes from the data's metadata: nominal values of the file (TYDEX constants, via
-    ``suggestions``) and a tyre size in its title (:func:`geometry_from_metadata`).
+    RIM_WIDTH, ASPECT_RATIO, ... in SI (for example :func:`geometry_from_size`), taking
+    precedence over the geometry the data's metadata state (:func:`geometry_from_metadata`:
+    a tyre size in a TTC-like title, TYDEX constants), which replaces the template's but
+    not a start file's. A radius the tyre size determines is the last resort for the free
+    radius, after the options, the start file and the data.
     """
     recipe = RECIPES.get(model.name, StartRecipe())
     notes: list[StartNote] = []
@@ -153,7 +160,8 @@ def prepare_start(
     given_geometry = dict(geometry or {})
     values = _nominal_values(model, recipe, params, start is not None, nominal or {},
                              suggestions or {}, {**read, **given_geometry}, notes)
-    values.update(_geometry_values(model, recipe, start is None, given_geometry, read, notes))
+    values.update(_geometry_values(model, recipe, params, start is None, given_geometry, read,
+                                   notes))
     if start is None:
         values.update(_radius_scaled(recipe, params, values, notes))
     params = params.with_values(**values)
@@ -223,13 +231,16 @@ def _nominal_hint(name: str) -> str:
     }.get(name, f"pass it as an option or in a --start file ({name})")
 
 
-def _geometry_values(model, recipe, from_template, given, read, notes) -> dict[str, float]:
-    """Geometry items given (first) or read from the data, and a warning naming the
-    template's geometry and inertia items that nothing replaced."""
+def _geometry_values(model, recipe, params, from_template, given, read, notes
+                     ) -> dict[str, float]:
+    """Geometry items given (first) or read from the data (not over a start file's), and a
+    warning naming the template's geometry and inertia items that nothing replaced."""
     out = {}
     for source, values in (("given", given), ("from the data", read)):
         for name, value in values.items():
-            if name in out or name == recipe.radius or name == "UNLOADED_RADIUS":
+            if name in out or name in (recipe.radius, "UNLOADED_RADIUS") or (
+                    source != "given" and not from_template and name in params
+                    and name not in params.defaulted):
                 continue
             if name in model.spec:
                 out[name] = float(value)
@@ -251,16 +262,16 @@ def _geometry_values(model, recipe, from_template, given, read, notes) -> dict[s
 
 def _radius_scaled(recipe, params, values, notes) -> dict[str, float]:
     """The template's ``radius_scaled`` lengths times new radius / template radius."""
-    if recipe.radius is None or recipe.radius not in values:
+    if recipe.radius not in values or values[recipe.radius] == params[recipe.radius]:
         return {}
     ratio = values[recipe.radius] / params[recipe.radius]
     out = {n: params[n] * ratio for n in recipe.radius_scaled if n in params
            and n not in values}
-    if out and ratio != 1.0:
+    if out:
         notes.append(StartNote(
             ", ".join(f"{n} = {v:.4g}" for n, v in out.items()) + f" (the template's, "
             f"scaled with {recipe.radius})", "radius", tuple(out)))
-    return out if ratio != 1.0 else {}
+    return out
 
 
 def _ranges(params: ParameterSet, frame: pd.DataFrame, start_file: bool) -> dict[str, float]:

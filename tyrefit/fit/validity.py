@@ -9,8 +9,9 @@ C > 0, D > 0, E <= 1 and the slip stiffnesses' signs (the conditions of
 - loads 0.5 to 1.3 times the stage's load range (:data:`LOAD_MARGIN`), the cambers and
   pressures of the data (and zero camber), and the nominal condition (FNOMIN, zero
   camber, NOMPRES) where ``tyrefit check`` grades a failure as an error;
-- slips from the data's largest |kappa| / |alpha| out to the nominal-condition limits of
-  the checks (|kappa| <= 1, |alpha| <= 0.35 rad), both signs.
+- slips: zero, the data's largest |kappa| / |alpha| and the nominal-condition limits of
+  the checks (|kappa| <= 1, |alpha| <= 0.35 rad), both signs; a combined stage takes
+  every pair of slip ratio and slip angle.
 
 Each condition is tested with a small safety margin (:data:`CONDITIONS`), so that the
 little violation a penalised optimum keeps still passes the check. A violation ``v`` of a
@@ -153,6 +154,7 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
     n_points = (n_held + 1) * kappa.size
     weight = math.sqrt(len(rows) / n_points)
     sign = _cornering_sign(rows) if any(c.keep_sign for c in conditions) else -1.0
+    names = [c.factor for c in conditions]
 
     def penalty(params: ParameterSet) -> np.ndarray:
         P = coefficients(params, spec)
@@ -162,7 +164,7 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
         p = np.concatenate([np.repeat(p_held, kappa.size), np.full(kappa.size, P.NOMPRES)])
         k, a = np.tile(kappa, n_held + 1), np.tile(alpha, n_held + 1)
         with np.errstate(all="ignore"):
-            values = shape_factors(P, version, fz, k, a, gamma, p)
+            values = shape_factors(P, version, fz, k, a, gamma, p, names)
             out = np.concatenate([c.violation(np.asarray(values[c.factor], dtype=float)
                                               * np.ones_like(fz), fz, sign)
                                   for c in conditions])
@@ -172,7 +174,8 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
 
 
 def _slip_axis(rows: pd.DataFrame, name: str, limit: float) -> np.ndarray:
-    """Both signs of the data's largest |slip| and of the checks' nominal limit."""
+    """Zero, and both signs of the data's largest |slip| and of the checks' nominal limit
+    (the combined weighting factors Bxa, Byk peak at zero of the other slip)."""
     extent = MIN_DATA_SLIP[name]
     if name in rows:
         x = np.abs(rows[name].to_numpy(dtype=float))
@@ -180,7 +183,7 @@ def _slip_axis(rows: pd.DataFrame, name: str, limit: float) -> np.ndarray:
         if x.size:
             extent = max(extent, float(x.max()))
     far = max(limit, extent)
-    return np.array([-far, -extent, extent, far])
+    return np.array([-far, -extent, 0.0, extent, far])
 
 
 def _loads(rows: pd.DataFrame) -> np.ndarray:

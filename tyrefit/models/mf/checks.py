@@ -28,7 +28,7 @@ checks) or only the deflection and loaded radius are undefined.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from types import SimpleNamespace
 
@@ -87,31 +87,47 @@ def _range(lo: float, hi: float) -> np.ndarray:
 
 
 def shape_factors(P: SimpleNamespace, version: str, fz: np.ndarray, kappa: np.ndarray,
-                  alpha: np.ndarray, gamma: np.ndarray, p: np.ndarray
-                  ) -> dict[str, np.ndarray]:
+                  alpha: np.ndarray, gamma: np.ndarray, p: np.ndarray,
+                  factors: Collection[str] | None = None) -> dict[str, np.ndarray]:
     """The Magic Formula shape factors and slip stiffnesses the checks test, at the
     points ``fz`` [N], ``kappa`` [-], ``alpha`` [rad], ``gamma`` [rad], ``p`` [Pa] (equal
     1-D arrays; speed LONGVL, no turn slip), with the limit checks off and E not capped.
 
-    ``P`` is :func:`tyrefit.models.mf.model.coefficients` of the parameter set. Keys:
-    Cx Dx Ex Kxk [N] (pure Fx), Cy Ey Kya [N/rad] (pure Fy), Bt Ct Et (pneumatic trail),
-    Bxa Exa Gxa (combined Fx weighting), Byk Eyk Gyk (combined Fy weighting).
+    ``P`` is :func:`tyrefit.models.mf.model.coefficients` of the parameter set. Keys, by
+    group: Cx Dx Ex Kxk [N] (pure Fx), Cy Ey Kya [N/rad] (pure Fy), Bt Ct Et (pneumatic
+    trail), Bxa Exa Gxa (combined Fx weighting), Byk Eyk Gyk (combined Fy weighting).
+    ``factors``: compute only the groups of these keys (default: every group).
     """
+    wanted = set(_FACTOR_GROUPS) if factors is None else {
+        group for group, keys in _FACTOR_GROUPS.items() if set(keys) & set(factors)}
     zero = np.zeros_like(fz)
     c = prepare(fz, kappa, alpha, gamma, zero, np.full_like(fz, P.LONGVL), p, P,
                 limits=False)
     t = shared_terms(c, P, alpha_star=False)
-    lon = longitudinal_pure(c.fz, c.kappa, c.direction, t, P, cap_e=False)
-    lat = lateral_pure(lateral_base(c.fz, t, P, version), t, P, version, cap_e=False)
-    af = aligning_factors(c.fz, c.gamma, t, lat, P, cap_e=False)
-    lw = longitudinal_weight(c.kappa, t, P, cap_e=False)
-    wy = lateral_weight(c.kappa, c.fz, lat.muy, t, P, cap_e=False)
-    return {"Cx": lon.cx, "Dx": lon.dx, "Ex": lon.ex, "Kxk": lon.kxk,
-            "Cy": lat.cy, "Ey": lat.ey, "Kya": lat.kya,
-            "Bt": af.bt, "Ct": af.ct, "Et": af.et,
-            "Bxa": lw.bxa, "Exa": lw.exa, "Gxa": lw.gxa,
-            "Byk": wy.byk, "Eyk": wy.eyk, "Gyk": wy.gyk}
+    out: dict[str, np.ndarray] = {}
+    if "pure_fx" in wanted:
+        lon = longitudinal_pure(c.fz, c.kappa, c.direction, t, P, cap_e=False)
+        out.update(Cx=lon.cx, Dx=lon.dx, Ex=lon.ex, Kxk=lon.kxk)
+    if wanted & {"pure_fy", "trail", "combined_fy"}:
+        lat = lateral_pure(lateral_base(c.fz, t, P, version), t, P, version, cap_e=False)
+        if "pure_fy" in wanted:
+            out.update(Cy=lat.cy, Ey=lat.ey, Kya=lat.kya)
+        if "trail" in wanted:
+            af = aligning_factors(c.fz, c.gamma, t, lat, P, cap_e=False)
+            out.update(Bt=af.bt, Ct=af.ct, Et=af.et)
+        if "combined_fy" in wanted:
+            wy = lateral_weight(c.kappa, c.fz, lat.muy, t, P, cap_e=False)
+            out.update(Byk=wy.byk, Eyk=wy.eyk, Gyk=wy.gyk)
+    if "combined_fx" in wanted:
+        lw = longitudinal_weight(c.kappa, t, P, cap_e=False)
+        out.update(Bxa=lw.bxa, Exa=lw.exa, Gxa=lw.gxa)
+    return out
 
+
+#: the groups of :func:`shape_factors` (computed together)
+_FACTOR_GROUPS = {"pure_fx": ("Cx", "Dx", "Ex", "Kxk"), "pure_fy": ("Cy", "Ey", "Kya"),
+                  "trail": ("Bt", "Ct", "Et"), "combined_fx": ("Bxa", "Exa", "Gxa"),
+                  "combined_fy": ("Byk", "Eyk", "Gyk")}
 
 def _grid(P: SimpleNamespace, version: str) -> _Grid:
     """All combinations of load, camber, pressure, slip and slip angle in the ranges,
