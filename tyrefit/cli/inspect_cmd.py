@@ -1,4 +1,10 @@
-"""``tyrefit inspect``: what a measurement file holds, and which fit stages it can feed."""
+"""``tyrefit inspect``: what a measurement file holds, and which fit stages it can feed.
+
+The held levels and segments come from :func:`tyrefit.conditioning.condition` (the one
+held-level detector); the fit stages are a dry run of the chosen model's fit plan on the
+data (:func:`tyrefit.fit.qualify.preview`): the same selectors and identifiability rules
+``tyrefit fit`` applies, without fitting anything.
+"""
 
 from __future__ import annotations
 
@@ -12,16 +18,12 @@ import numpy as np
 
 from tyrefit.cli.common import note, overwrite_option, quiet_option
 from tyrefit.cli.data_options import measurement_options, read_data
-from tyrefit.conditioning import (
-    SEGMENT_CLASSES,
-    ConditionedData,
-    condition,
-    qualify_stages,
-    suggest_nominals,
-)
+from tyrefit.conditioning import SEGMENT_CLASSES, ConditionedData, condition, suggest_nominals
 from tyrefit.conditioning.levels import LEVEL_CHANNELS
 from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.errors import InputError, did_you_mean
+from tyrefit.fit.qualify import StagePreview, preview
+from tyrefit.fit.session import load_fit_data, resolve_fit
 from tyrefit.io.measurements import Measurement
 from tyrefit.units import from_si, parse_quantity
 
@@ -46,31 +48,43 @@ _CORE = ("t", "fz", "alpha", "kappa", "gamma", "p", "vx", "fx", "fy", "mz", "mx"
               help="Level resolution, e.g. 'fz=150 N', 'gamma=0.2 deg', 'p=5 kPa', "
               "'vx=1 km/h' (default: 100 N / 3 % of the largest value, 0.25 deg, "
               "3 kPa / 3 %, 0.5 m/s / 3 %, or four times the noise of the smoothed "
-              "channel if larger).")
+              "channel if larger). For the levels and segments shown; the stage dry run "
+              "conditions the data as 'tyrefit fit' does.")
 @click.option("--min-hold", type=float, default=1.0, show_default=True,
               help="Shortest hold [s] that makes a level.")
+@click.option("--model", "model_name", metavar="NAME", default="mf61", show_default=True,
+              help="Model whose fit plan is dry-run on the data: mf61, mf62, mf52, gim, "
+              "guo_xu, fiala.")
+@click.option("--plan", "plan_path", type=click.Path(dir_okay=False, path_type=Path),
+              help="Fit plan TOML to dry-run instead of the model's built-in plan.")
 @overwrite_option
 @quiet_option
 def inspect(data: Path, fmt, mapping, convention, side, as_json: bool, list_segments: bool,
             plot: Path | None, tolerances: tuple[str, ...], min_hold: float,
-            overwrite: bool, quiet: bool) -> None:
+            model_name: str, plan_path: Path | None, overwrite: bool, quiet: bool) -> None:
     """Summarise measurement file DATA: channels, levels, segments, feedable fit stages.
 
     Shows the channels and units found, the sign convention assumed, the held levels of
-    load, camber, pressure and speed, the slip ranges, the segments by class and, for
-    every fit stage (pure Fx, pure Fy, Mz, combined, Mx, My, relaxation, ...), whether
-    the data can feed it and, if not, why.
+    load, camber, pressure and speed (set points, however the run drifts around them),
+    the slip ranges and the segments by class. Then it dry-runs the fit plan of --model
+    on the data: for every stage whether it fits or is skipped and why, on how many
+    points, and which parameters would stay at their start values and why (for example
+    the pressure terms of a run held at one pressure). Nothing is fitted.
 
     \b
     Examples:
       tyrefit inspect run12.dat
       tyrefit inspect run12.dat --segments --plot run12.png
+      tyrefit inspect run12.dat --model gim
+      tyrefit inspect run12.dat --model mf62 --plan my_plan.toml
       tyrefit inspect lab.csv --mapping lab.toml --json
+      tyrefit inspect run12.dat --tolerance "fz=150 N" --min-hold 2
     """
     measurement = read_data(data, fmt, mapping, convention, side, quiet=True)
     conditioned = condition(measurement, tolerances=_parse_tolerances(tolerances),
                             min_hold_time=min_hold)
-    report = inspect_report(conditioned)
+    stages = stage_preview(measurement, model_name, plan_path)
+    report = inspect_report(conditioned, model_name, stages)
     if plot is not None:
         from tyrefit.report.inspect_plot import inspect_figure, save_figure
 
@@ -83,8 +97,18 @@ def inspect(data: Path, fmt, mapping, convention, side, as_json: bool, list_segm
     click.echo(render_text(report, list_segments=list_segments))
 
 
-def inspect_report(conditioned: ConditionedData) -> dict[str, Any]:
-    """Everything ``inspect`` shows, as one JSON-ready dict."""
+def stage_preview(measurement: Measurement, model_name: str,
+                  plan_path: Path | None = None) -> list[StagePreview]:
+    """Dry run of a fit plan (``plan_path``, else the built-in plan of ``model_name``) on
+    ``measurement``, prepared as ``tyrefit fit`` prepares it."""
+    model, _, plan = resolve_fit(model_name, None, plan_path)
+    return preview(model, plan, load_fit_data([measurement]).data)
+
+
+def inspect_report(conditioned: ConditionedData, model_name: str,
+                   stages: list[StagePreview]) -> dict[str, Any]:
+    """Everything ``inspect`` shows, as one JSON-ready dict (``stages``: the dry run of
+    the plan of ``model_name``, by stage name)."""
     m = conditioned.measurement
     summary = conditioned.summary()
     segments = conditioned.segments
@@ -110,7 +134,8 @@ def inspect_report(conditioned: ConditionedData) -> dict[str, Any]:
                    if m.has(name)},
         "segments": summary["segments"],
         "segment_counts": counts,
-        "stages": {k: v.as_dict() for k, v in qualify_stages(conditioned).items()},
+        "model": model_name,
+        "stages": {s.name: s.as_dict() for s in stages},
         "nominal": suggest_nominals(conditioned),
     }
 
@@ -162,9 +187,15 @@ def render_text(report: dict[str, Any], *, list_segments: bool = False) -> str:
                          f"{s['stop']:9.2f} s  {'kept   ' if s['kept'] else 'dropped'}  "
                          f"{s['reason'].removeprefix('kept: ').removeprefix('dropped: ')}")
     lines.append("")
-    lines.append("fit stages")
-    for name, q in report["stages"].items():
-        lines.append(f"  {name:<15} {'yes' if q['feeds'] else 'no ':<4} {q['reason']}")
+    lines.append(f"fit stages of {report['model']} (dry run: nothing fitted)")
+    for name, stage in report["stages"].items():
+        points = f"{stage['n_points']} points" if stage["status"] == "fits" else ""
+        lines.append(f"  {name:<15} {stage['status']:<8} {points:<12} "
+                     f"{stage['title'] or ''}".rstrip())
+        if stage["reason"]:
+            lines.append(f"  {'':<15} {stage['reason']}")
+        for why, names in _by_reason(stage["frozen"]).items():
+            lines.append(f"  {'':<15} stays at start: {', '.join(names)} ({why})")
     if report["nominal"]:
         lines.append("")
         lines.append("nominal values")
@@ -177,6 +208,14 @@ def render_text(report: dict[str, Any], *, list_segments: bool = False) -> str:
         lines.append("notes")
         lines.extend(f"  - {text}" for text in report["notes"])
     return "\n".join(lines)
+
+
+def _by_reason(frozen: dict[str, str]) -> dict[str, list[str]]:
+    """Frozen parameters grouped by why they stay at their start values."""
+    out: dict[str, list[str]] = {}
+    for name, why in frozen.items():
+        out.setdefault(why, []).append(name)
+    return out
 
 
 def _channels(m: Measurement) -> list[dict[str, Any]]:

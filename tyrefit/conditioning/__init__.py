@@ -14,9 +14,10 @@
 The result, :class:`ConditionedData`, holds the conditioned rows (native frame plus
 ``segment``, ``segment_class`` and the held level of each level channel,
 :data:`~tyrefit.conditioning.levels.LEVEL_COLUMNS`), the segment table with why each
-segment was kept or dropped, the levels found, and writers for both.
-:mod:`~tyrefit.conditioning.stages` turns it into the list of fit stages the data can
-feed.
+segment was kept or dropped, the levels found, and writers for both;
+:func:`~tyrefit.conditioning.nominals.suggest_nominals` reads nominal values from it.
+Which fit stages the data feed is for the fit plans' selectors to say
+(:func:`tyrefit.fit.qualify.preview`).
 """
 
 from __future__ import annotations
@@ -39,19 +40,13 @@ from tyrefit.conditioning.levels import (
     detect_levels,
     held_level_count,
 )
+from tyrefit.conditioning.nominals import suggest_nominals
 from tyrefit.conditioning.offsets import OFFSET_CHANNELS, Offset, estimate_offsets
 from tyrefit.conditioning.offsets import remove_offsets as subtract_offsets
 from tyrefit.conditioning.segments import (
     SEGMENT_CLASSES,
     SegmentationSettings,
     segment_run,
-)
-from tyrefit.conditioning.stages import (
-    STAGES,
-    StageQualification,
-    qualify_stages,
-    stage_rows,
-    suggest_nominals,
 )
 from tyrefit.errors import InputError
 from tyrefit.io.atomic import atomic_open
@@ -60,16 +55,12 @@ from tyrefit.io.measurements import Measurement, write_measurements
 __all__ = [
     "LEVEL_COLUMNS",
     "SEGMENT_CLASSES",
-    "STAGES",
     "ChannelLevels",
     "ConditionedData",
     "Offset",
     "SegmentationSettings",
-    "StageQualification",
     "condition",
     "held_level_count",
-    "qualify_stages",
-    "stage_rows",
     "suggest_nominals",
 ]
 

@@ -1,7 +1,7 @@
 """Split a run into segments and classify each one.
 
-Segment classes (:data:`SEGMENT_CLASSES`) — the vocabulary the fit-stage selectors of
-:mod:`tyrefit.conditioning.stages` and the fitter use:
+Segment classes (:data:`SEGMENT_CLASSES`) — the vocabulary the selectors of the fit plans
+(:mod:`tyrefit.fit.plan`) use:
 
 ================  =========================================================================
 alpha_sweep       slip-angle sweep at free rolling (median |κ| ≤ ``kappa_zero``)
