@@ -194,3 +194,18 @@ def test_a_gim_fit_from_a_carcass_radius_near_the_free_radius_finishes(tmp_path)
     assert fitted["UNLOADED_RADIUS"] == 0.29
     assert 0.285 < fitted["CARCASS_RADIUS"] < 0.29
     assert not [f for f in check_fitted(truth.model, fitted) if f.severity == "error"]
+
+
+def test_guo_xu_plan_bounds_keep_the_pressure_centre_offset_valid():
+    """Every corner of the plan's X_E and A0 bounds gives a pressure law the model accepts
+    (default shape); the spec's own bounds do not."""
+    guo_xu = tyrefit.load("guo_xu")
+    plan = default_plan("guo_xu")
+    x_e = plan.stage("my").bounds["X_E"]
+    a0 = plan.stage("fy0_mz0").bounds["A0"]
+    for x in x_e:
+        for a in a0:
+            assert not check_fitted(guo_xu.model, guo_xu.params.with_values(X_E=x, A0=a))
+    corner = guo_xu.params.with_values(X_E=guo_xu.model.spec["X_E"].bounds[1],
+                                       A0=guo_xu.model.spec["A0"].bounds[0])
+    assert check_fitted(guo_xu.model, corner)[0].severity == "error"

@@ -255,8 +255,9 @@ def _geometry_values(model, recipe, params, from_template, given, read, notes
         if kept:
             notes.append(StartNote(
                 "geometry and inertia from the template, not from this tyre: "
-                + ", ".join(kept) + " (give them, e.g. --width/--rim-radius, or check them "
-                "before the file is used)", "template_geometry", kept, "warning"))
+                + ", ".join(kept) + " (give them as geometry options or in a start file, "
+                "or check them before the file is used)", "template_geometry", kept,
+                "warning"))
     return out
 
 

@@ -51,7 +51,7 @@ SAME_PRESSURE = 1000.0
 #: violation given to a factor that is undefined (NaN) at a grid point, and the largest
 #: violation counted (keeps the residuals finite)
 UNDEFINED_VIOLATION = 1.0
-MAX_VIOLATION = 1.0e3
+MAX_VIOLATION = 1.0e6
 
 
 @dataclass(frozen=True)
