@@ -131,9 +131,10 @@ def test_two_pressure_set_points_each_drifting_are_two_levels():
     assert _runs(index) == [0, 1]
 
 
-def test_fsae_round_with_a_spring_rate_ramp_and_gaps():
+@pytest.mark.parametrize("ramp_seconds", [12.0, 60.0])     # 130 and 26 N/s
+def test_fsae_round_with_a_spring_rate_ramp_and_gaps(ramp_seconds):
     x, dt, truth = held_channel([220.0, 676.0, 893.0, 1118.0, 676.0], slip_dip=0.06,
-                                spring_ramp=(120.0, 1700.0, 12.0), gaps=40, seed=4)
+                                spring_ramp=(120.0, 1700.0, ramp_seconds), gaps=40, seed=4)
     levels, index = detect_levels(x, dt, channel="fz")
     np.testing.assert_allclose(levels.values, [220, 676, 893, 1118], rtol=0.05)
     held = np.isfinite(truth)

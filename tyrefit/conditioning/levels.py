@@ -14,8 +14,11 @@ from the next by values it only passes through. For one channel:
    smoothed channel (1.4826 · MAD of the residual, over √(samples averaged)); the
    resolution ``tolerance`` is ``max(absolute, relative · max|x|, 4 σ)`` (or given);
 2. keep the *steady* samples, around which the smoothed channel moves by less than
-   ``tolerance / 2`` in ``rate_time`` (set-point ramps are faster), and histogram them
-   (bins of ``tolerance / 4``, smoothed over three bins): time spent per value;
+   ``tolerance / 2`` in ``rate_time`` (set-point changes are faster) and which are not
+   on a slow ramp (a spring-rate test: moving one way at ``tolerance`` per
+   ``trend_time`` or faster for ``trend_time / 2``; drift wanders; a ramp slower than
+   that is told from drift only by step 3), and histogram them (bins of
+   ``tolerance / 4``, smoothed over three bins): time spent per value;
 3. the candidate levels are the runs of bins holding at least a quarter of the *held*
    density (``min_hold_time`` per ``tolerance / 2``) that reach the held density somewhere
    (hysteresis: a drifting level stays one piece); a candidate splits where its density
@@ -143,14 +146,16 @@ def detect_levels(
     min_hold_time: float = 1.0,
     smooth_time: float = 0.5,
     rate_time: float = 1.0,
+    trend_time: float = 6.0,
 ) -> tuple[ChannelLevels, np.ndarray]:
     """Find the held levels of ``values`` [SI] (sampled every ``dt`` s) and assign samples.
 
     ``tolerance`` [SI]: the resolution (default: from the channel's table and the noise);
-    ``min_hold_time`` [s]: the least time a level is held; ``smooth_time``, ``rate_time``
-    [s]: the smoothing window and the time over which a steady channel moves less than
-    ``tolerance / 2``. Returns the levels and the level index of every sample (-1: between
-    levels).
+    ``min_hold_time`` [s]: the least time a level is held; ``smooth_time`` [s]: the
+    smoothing window; a steady channel moves less than ``tolerance / 2`` in ``rate_time``
+    [s] and does not keep moving one way at ``tolerance`` per ``trend_time`` [s] or
+    faster for half of ``trend_time``. Returns the levels and the level index of every
+    sample (-1: between levels).
     """
     x = np.asarray(values, dtype=np.float64)
     n_smooth = window_samples(smooth_time, dt)
@@ -163,7 +168,8 @@ def detect_levels(
         tol = float(tolerance)
     if not tol > 0:
         raise InputError(f"the level tolerance of {channel} must be positive, not {tol:g}")
-    steady = _steady(smooth, window_samples(rate_time, dt), tol / 2.0)
+    steady = _steady(smooth, window_samples(rate_time, dt), window_samples(trend_time, dt),
+                     tol)
     sample = smooth[::stride][steady[::stride]]
     lower, upper = _candidate_ranges(sample, tol, min_hold_time / (dt * stride))
     centres = np.array([np.median(sample[(sample >= a) & (sample <= b)])
@@ -176,14 +182,27 @@ def detect_levels(
                          tolerance=tol, noise=noise), index
 
 
-def _steady(x: np.ndarray, n: int, change: float) -> np.ndarray:
-    """Samples around which ``x`` changes by at most ``change`` over ``n`` samples
-    (centred difference; the record's ends repeat their values)."""
+def _steady(x: np.ndarray, n_rate: int, n_trend: int, tol: float) -> np.ndarray:
+    """Samples where ``x`` moves by at most ``tol / 2`` over ``n_rate`` samples and that
+    are not on a ramp: at least ``n_trend / 2`` samples in a row moving one way at
+    ``tol`` per ``n_trend`` samples or faster (drift wanders, dips at high slip turn
+    back within a sweep, a ramp keeps going)."""
+    steady = np.abs(_change(x, n_rate)) <= tol / 2.0
+    trend = _change(x, max(1, n_trend // 4))
+    for moving in (trend >= tol / 4.0, trend <= -tol / 4.0):
+        starts, stops = run_bounds(moving)
+        ramp = moving[starts] & (stops - starts >= n_trend // 2)
+        steady &= ~np.repeat(ramp, stops - starts)
+    return steady
+
+
+def _change(x: np.ndarray, n: int) -> np.ndarray:
+    """Centred change of ``x`` over ``n`` samples (the record's ends repeat)."""
     if x.size == 0:
-        return np.zeros(0, dtype=bool)
+        return np.zeros(0)
     half = max(1, n // 2)
     padded = np.pad(x, half, mode="edge")
-    return np.abs(padded[2 * half:] - padded[:-2 * half]) <= change
+    return padded[2 * half:] - padded[:-2 * half]
 
 
 def _noise(x: np.ndarray, smooth: np.ndarray, n_smooth: int) -> float:
@@ -273,25 +292,22 @@ def _assign(x: np.ndarray, lower: np.ndarray, upper: np.ndarray, lo: np.ndarray,
     if lower.size == 0 or x.size == 0:
         return index
     where = np.clip(np.searchsorted(lower, x, side="right") - 1, 0, lower.size - 1)
-    index[(x >= lower[where]) & (x <= upper[where])] = where[
-        (x >= lower[where]) & (x <= upper[where])]
-    outside = index < 0
-    starts, stops = run_bounds(outside)
-    runs = outside[starts]
-    starts, stops = starts[runs], stops[runs]
-    if starts.size == 0:
-        return index
-    before = np.where(starts > 0, index[np.maximum(starts - 1, 0)], -1)
-    after = np.where(stops < x.size, index[np.minimum(stops, x.size - 1)], -1)
-    level = np.where(before >= 0, before, after)
-    same = (level >= 0) & ((before == after) | (before < 0) | (after < 0))
-    run = np.repeat(np.arange(starts.size), stops - starts)
-    rows = np.flatnonzero(outside)
-    candidate = np.maximum(level[run], 0)
-    near = (x[rows] >= lo[candidate]) & (x[rows] <= hi[candidate])
-    whole = np.minimum.reduceat(near, np.r_[0, np.cumsum(stops - starts)[:-1]])
-    ok = (same & whole.astype(bool))[run]
-    index[rows[ok]] = level[run][ok]
+    inside = (x >= lower[where]) & (x <= upper[where])
+    index[inside] = where[inside]
+    starts, stops = run_bounds(inside)
+    starts, stops = starts[~inside[starts]], stops[~inside[starts]]
+    if starts.size:
+        before = np.where(starts > 0, index[np.maximum(starts - 1, 0)], -1)
+        after = np.where(stops < x.size, index[np.minimum(stops, x.size - 1)], -1)
+        level = np.where(before >= 0, before, after)
+        same = (level >= 0) & ((before == after) | (before < 0) | (after < 0))
+        run = np.repeat(np.arange(starts.size), stops - starts)
+        rows = np.flatnonzero(~inside)
+        candidate = np.maximum(level[run], 0)
+        near = (x[rows] >= lo[candidate]) & (x[rows] <= hi[candidate])
+        whole = np.minimum.reduceat(near, np.r_[0, np.cumsum(stops - starts)[:-1]])
+        ok = (same & whole)[run]
+        index[rows[ok]] = level[run][ok]
     starts, stops = run_bounds(index)
     short = (stops - starts < min_samples) & (index[starts] >= 0)
     index[np.repeat(short, stops - starts)] = -1
