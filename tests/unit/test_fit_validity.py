@@ -96,6 +96,9 @@ def test_penalty_grows_with_the_violation_and_is_scaled_to_the_fit_error():
     excess = 1.1 - (1.0 - CONDITIONS["Ex"].margin)
     assert costs[1] == pytest.approx(len(ROWS) * excess**2, rel=1e-9)
     assert costs[2] > costs[1]
+    half = stage_penalty(MF.model, "fx0", ("fx",), ROWS, weight=0.5)
+    r = half(MF.params.with_values(PEX1=1.1, **flat))
+    assert float(r @ r) == pytest.approx(0.25 * costs[1], rel=1e-9)
 
 
 def test_the_grid_spans_the_loads_the_cambers_and_the_nominal_slips():

@@ -110,6 +110,11 @@ STAGE_FACTORS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "mz_combined": (_TRAIL, ("kappa", "alpha")),
 }
 
+#: penalty weights of a refit from a fit that violates the conditions, in order (on the
+#: bundled FSAE sample's fx0 stage: Fx NRMSE 1.9 % this way, 16 % in one step at weight 1
+#: from the violating fit, 2.5 % from the start values; 0.87 % without the conditions)
+CONTINUATION = (0.03, 0.1, 0.3, 1.0)
+
 Penalty = Callable[[ParameterSet], np.ndarray]
 
 
@@ -121,13 +126,17 @@ def mf_version(model: TyreModel) -> str | None:
 
 
 def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
-                  rows: pd.DataFrame) -> Penalty | None:
+                  rows: pd.DataFrame, *, weight: float = 1.0) -> Penalty | None:
     """Penalty residuals keeping the shape factors that stage ``stage_name`` fits valid
     around the data ``rows`` (glossary columns, ISO-W, SI), or None for a stage or model
     without such factors (see the module docstring for the grid and the scaling).
 
     The returned function maps a parameter set to a finite 1-D array (zeros where every
     condition holds, of fixed length), to be appended to the stage's residual vector.
+    ``weight`` multiplies the scaling (1: a violation weighs like the same fit error);
+    refitting from a fit that violates the conditions badly, raise it in steps
+    (:data:`CONTINUATION`), each fit starting from the previous one: one step at full
+    weight from there trades the fit for the conditions.
     """
     version = mf_version(model)
     entry = STAGE_FACTORS.get(stage_name)
@@ -152,7 +161,7 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
     held = [a.ravel() for a in conditions_grid]
     n_held = held[0].size
     n_points = (n_held + 1) * kappa.size
-    weight = math.sqrt(len(rows) / n_points)
+    scale = weight * math.sqrt(len(rows) / n_points)
     sign = _cornering_sign(rows) if any(c.keep_sign for c in conditions) else -1.0
     names = [c.factor for c in conditions]
 
@@ -168,7 +177,7 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
             out = np.concatenate([c.violation(np.asarray(values[c.factor], dtype=float)
                                               * np.ones_like(fz), fz, sign)
                                   for c in conditions])
-        return weight * out
+        return scale * out
 
     return penalty
 
