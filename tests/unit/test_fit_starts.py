@@ -181,3 +181,20 @@ def test_texts_without_a_size_and_metadata_nominal_values():
     read = geometry_from_metadata({"title": "205/60 R15",
                                    "nominal": {"RIM_RADIUS": 0.2, "FNOMIN": 4000.0}})
     assert read["RIM_RADIUS"] == 0.2 and read["WIDTH"] == 0.205 and "FNOMIN" not in read
+
+
+def test_a_written_fit_keeps_the_start_files_ranges(tmp_path):
+    """Through the fit and the file: the written ranges contain the start file's."""
+    from tyrefit.fit import default_plan
+    from tyrefit.fit.session import PreparedData, run_fit
+    from tyrefit.io.property_files import read_property_file
+
+    start = MF.params.with_values(KPUMIN=-1.5, KPUMAX=1.5, ALPMIN=-1.2, ALPMAX=1.2,
+                                  CAMMIN=-0.2, CAMMAX=0.2)
+    data = _data(kappa_max=0.01, alpha_max=math.radians(6.0))
+    result, _ = run_fit(MF.model, PreparedData(data, {}, []),
+                        default_plan("mf61").only(["fy0"]), start, dynamics="steady")
+    _, written = read_property_file(result.tyre().save(tmp_path / "fitted.tir"))
+    for lo, hi in (("KPUMIN", "KPUMAX"), ("ALPMIN", "ALPMAX"), ("CAMMIN", "CAMMAX")):
+        assert _covers(written, lo, hi, start[lo], start[hi]), lo
+    assert written["FZMIN"] <= 600.0 and written["FZMAX"] >= 1600.0
