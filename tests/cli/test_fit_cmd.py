@@ -50,7 +50,7 @@ def _run(*args, cwd=None):
 
 def test_fit_writes_property_file_and_json(rig_file, tmp_path):
     out, js = tmp_path / "fitted.tir", tmp_path / "result.json"
-    result = _run("fit", rig_file, "--model", "gim", "-o", out, "--json", js, "-q")
+    result = _run("fit", rig_file, "--model", "gim", "-o", out, "--json", js, "-q", "-v")
     assert result.exit_code == 0, result.output
     assert "[[Stage pure_slip" in result.output
     fitted = tyrefit.load(out)
@@ -61,6 +61,18 @@ def test_fit_writes_property_file_and_json(rig_file, tmp_path):
     assert doc["provenance"]["inputs"][0]["sha256"]
     again = _run("fit", rig_file, "--model", "gim", "-o", out, "-q")
     assert again.exit_code == 1 and "exists" in again.output
+
+
+def test_summary_on_stderr_full_report_with_verbose(rig_file, tmp_path):
+    """Without -v stdout stays empty and stderr ends with the summary: the error on all
+    kept rows and the verdicts; -q leaves both empty."""
+    result = _run("fit", rig_file, "--model", "gim", "-o", tmp_path / "a.tir")
+    assert result.exit_code == 0, result.stderr
+    assert result.stdout == ""
+    assert "fit gim: success" in result.stderr and "error on all kept rows:" in result.stderr
+    assert "[pass" in result.stderr or "[stage 1/" in result.stderr
+    quiet = _run("fit", rig_file, "--model", "gim", "-o", tmp_path / "b.tir", "-q")
+    assert quiet.exit_code == 0 and quiet.stdout == "" and quiet.stderr == ""
 
 
 def test_stage_without_data_names_the_stage(rig_file, tmp_path):

@@ -36,8 +36,11 @@ def test_sample_feeds_the_magic_formula_stages():
     report = json.loads(result.stdout)
     stages = report["stages"]
     for name in ("fx0", "fy0", "mz0", "fx_combined", "fy_combined", "mx", "my"):
-        assert stages[name]["feeds"], (name, stages[name]["reason"])
-    assert not stages["relaxation"]["feeds"]
+        assert stages[name]["status"] == "fits", (name, stages[name]["reason"])
+    # one pressure and one speed: their terms are listed as kept at their start values
+    assert "PPY1" in stages["fy0"]["frozen"] and "QSY3" in stages["my"]["frozen"]
+    # the sample was run at finite sweep rates: the relaxation stage has its series
+    assert stages["relaxation"]["status"] == "fits"
     assert sorted(round(v) for v in report["levels"]["fz"]) == [500, 1000, 1500]
 
 

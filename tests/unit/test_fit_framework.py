@@ -185,7 +185,7 @@ def test_plan_toml_parsing_and_errors(tmp_path):
 
 def test_an_ordered_pair_stays_in_order():
     """B <= BMAX = 9 is asked while the data say B = 10: the fit ends at the order's
-    limit, never beyond it, and says so; with BMAX free the data are matched."""
+    limit, never beyond it, and says so."""
     spec = ParameterSpec([Param("B", 8.0, "-", (0.1, 50.0), "fy0"),
                           Param("C", 1.3, "-", (0.5, 2.5), "fy0"),
                           Param("D", 1.0, "-", (0.1, 3.0), "fy0"),
@@ -205,8 +205,37 @@ def test_an_ordered_pair_stays_in_order():
     both = FitPlan("toy", (PLAN.stages[0].with_changes(vary=("B", "C", "D", "BMAX"),
                                                        ordered=(("B", "BMAX"),)),))
     free = fit(Capped(), _data(), both, spec.make())
-    assert free.params["B"] == pytest.approx(10.0, rel=1e-5)
-    assert free.params["B"] <= free.params["BMAX"]
+    # the data do not depend on BMAX (it only bounds B): not identified, kept at its
+    # start, and B stays in order
+    assert "BMAX" in free.stage("fy0").not_identified
+    assert free.params["BMAX"] == 9.0 and free.params["B"] <= free.params["BMAX"]
     reversed_start = spec.make({"B": 12.0})
     with pytest.raises(FitError, match="plan orders B <= BMAX"):
         fit(Capped(), _data(), both, reversed_start)
+
+
+def test_an_exactly_collinear_pair_is_not_identified_and_keeps_its_start():
+    """D and D2 enter only as their sum: the data determine the sum, not each. One of
+    the pair is reported not identified and keeps its start value exactly; the other
+    carries the sum, so the fit still matches the data."""
+    spec = ParameterSpec([*SPEC.values(), Param("D2", 0.3, "-", (-3.0, 3.0), "fy0")])
+
+    class Twin(Toy):
+        def evaluate(self, inputs, params):
+            d = params["D"] + params["D2"]
+            return TyreOutputs({"fy": -d * inputs.fz * np.sin(
+                params["C"] * np.arctan(params["B"] * inputs.alpha))})
+
+    Twin.spec = spec
+    plan = FitPlan("toy", (PLAN.stages[0].with_changes(vary=("B", "C", "D", "D2")),))
+    start = spec.make({"D": 0.6})
+    result = fit(Twin(), _data(noise=0.002), plan, start)
+    stage = result.stage("fy0")
+    lost = set(stage.not_identified) & {"D", "D2"}
+    assert len(lost) == 1, stage.not_identified
+    (name,) = lost
+    assert result.params[name] == start[name]
+    assert "degenerate" in stage.not_identified[name] or "correlated" in \
+        stage.not_identified[name]
+    assert result.params["D"] + result.params["D2"] == pytest.approx(1.1, rel=2e-3)
+    assert stage.metrics[0].nrmse_pct < 0.5

@@ -79,7 +79,8 @@ def report(data_args, data_opts, model_file, compare, result_path, channels, fmt
     result = _read_result(result_path) if result_path else None
     measurements = [read_data(p, fmt, mapping, convention, side, quiet=quiet) for p in paths]
     prepared = load_fit_data(measurements, points_per_curve=points_per_curve,
-                             average_passes=not no_average, lowpass_hz=lowpass_hz)
+                             average_passes=not no_average, lowpass_hz=lowpass_hz,
+                             allow_mixed=True)
     provenance = {"command": "tyrefit " + " ".join(sys.argv[1:]) if sys.argv else ""}
     if Path(model_file).is_file():
         provenance["model"] = {"path": model_file, "sha256": file_sha256(model_file)}

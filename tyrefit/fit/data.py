@@ -184,10 +184,13 @@ def held_levels(rows: pd.DataFrame, channel: str) -> np.ndarray:
 def excitation(rows: pd.DataFrame) -> dict[str, float]:
     """What ``rows`` excite: the number of distinct held levels of each held channel,
     and the span [SI] of each slip channel."""
+    from tyrefit.conditioning.levels import same_level_ids
+
     out: dict[str, float] = {}
     for channel in HELD_CHANNELS:
         levels = held_levels(rows, channel) if len(rows) else np.empty(0)
-        out[channel] = float(np.unique(levels[np.isfinite(levels)]).size)
+        ids = same_level_ids(levels, channel) if levels.size else np.empty(0, dtype=int)
+        out[channel] = float(np.unique(ids[ids >= 0]).size)
     for channel in SLIP_SPAN:
         values = rows[channel].to_numpy(dtype=float) if channel in rows else np.empty(0)
         values = values[np.isfinite(values)]
@@ -196,13 +199,13 @@ def excitation(rows: pd.DataFrame) -> dict[str, float]:
 
 
 def load_levels(rows: pd.DataFrame) -> np.ndarray:
-    """An integer id per row for its held load level (rows between levels: their own
-    group)."""
+    """An integer id per row for its held load level (one set point in several files is
+    one level; rows between levels: their own group)."""
     if "fz" not in rows or not len(rows):
         return np.zeros(len(rows), dtype=np.int64)
-    levels = held_levels(rows, "fz")
-    levels = np.where(np.isfinite(levels), levels, -1.0)
-    _, ids = np.unique(levels, return_inverse=True)
+    from tyrefit.conditioning.levels import same_level_ids
+
+    _, ids = np.unique(same_level_ids(held_levels(rows, "fz"), "fz"), return_inverse=True)
     return ids.ravel()
 
 

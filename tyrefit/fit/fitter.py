@@ -48,11 +48,15 @@ from tyrefit.fit.transient import (
     relaxation_stage,
     run_bounds,
 )
+from tyrefit.fit.validity import CONTINUATION, check_fitted, stage_penalty
 from tyrefit.params import ParameterSet
 
 DYNAMICS = ("auto", "steady", "transient")
 #: rounds of "reset what is not identified, refit the rest" per stage
 IDENTIFY_ROUNDS = 2
+#: relative increase of the stage cost above which parameters set aside only for their
+#: correlation are kept fitted after all
+COST_TOLERANCE = 0.02
 
 ProgressFn = Callable[[str], None]
 
@@ -154,10 +158,14 @@ def fit(
                          else "steady"),
             "date": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             "inputs": [dict(s) for s in data.sources], **dict(provenance or {})}
+    findings = tuple({"severity": f.severity, "message": f.message,
+                      "parameter": f.parameter, "details": dict(f.details)}
+                     for f in check_fitted(model, params) if f.severity != "info")
     return FitResult(model=model.name, params=params, start=start, stages=tuple(results),
                      plan=plan.to_dict(), provenance=prov, warnings=tuple(_warnings(results)),
                      headline=headline_metrics(model, params, data, results,
-                                               transient=relax is not None))
+                                               transient=relax is not None),
+                     findings=findings)
 
 
 class _Clock:
@@ -243,6 +251,7 @@ def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterS
     seeded = params.with_values(**stage.start) if stage.start else params
     problem = StageProblem(model, seeded, rows, stage, data.series)
     outcome = minimise(problem, _lm_parameters(model, stage, seeded, free), stage, rng)
+    outcome = _keep_valid(model, stage, rows, problem, outcome, rng)
     if not outcome.success or not np.all(np.isfinite(outcome.residual)):
         if stage.once:
             # a start-value stage: the stages after it refine from wherever it stopped
@@ -255,33 +264,39 @@ def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterS
                            nfev=outcome.nfev, success=False, message=outcome.message,
                            seconds=time.perf_counter() - t0, raw=outcome.raw, **base), params
     covariance = None
-    for round_number in range(IDENTIFY_ROUNDS + 1):
-        ident = identifiability(problem.residual, outcome.params, free,
-                                {n: seeded[n] for n in free}, outcome.covar,
-                                outcome.var_names)
+    for round_number in range(1, IDENTIFY_ROUNDS + 1):
+        values = {n: float(outcome.params[n].value) for n in free}
+        ident = identifiability(_data_residual(problem), values,
+                                {n: seeded[n] for n in free}, _bounds(outcome.params, free))
         covariance = ident.covariance
-        dropped = [h for h in ident.not_identified if h.name in free]
+        dropped = {h.name: h for h in ident.not_identified if h.name in free}
         if not dropped or stage.once:
             break
-        held.update({h.name: h for h in dropped})
-        free = [n for n in free if n not in held]
-        if not free:
+        trial = _refit(problem, model, stage, seeded, outcome, [n for n in free
+                                                               if n not in dropped], rng)
+        soft = [n for n, h in dropped.items() if h.detail.get("test") == "correlation"]
+        if soft and trial is not None and trial.cost > (1.0 + COST_TOLERANCE) * outcome.cost:
+            # setting the correlated ones aside costs the fit: they stay fitted (and
+            # their correlation is reported)
+            dropped = {n: h for n, h in dropped.items() if n not in soft}
+            trial = (_refit(problem, model, stage, seeded, outcome,
+                            [n for n in free if n not in dropped], rng) if dropped else None)
+            if trial is None:
+                break
+        held.update(dropped)
+        free = [n for n in free if n not in dropped]
+        if trial is None:
             return StageResult(status="not identified", reason="the data determine none of "
                                "the stage's parameters; they keep their start values",
                                held=tuple(held.values()), metrics=problem.metrics(seeded),
                                nfev=outcome.nfev, message=outcome.message,
                                seconds=time.perf_counter() - t0, **base), params
-        lm_params = _lm_parameters(model, stage, seeded, free)
-        for name in free:
-            if not lm_params[name].expr:
-                lm_params[name].set(value=float(outcome.params[name].value))
+        outcome = _keep_valid(model, stage, rows, problem, trial, rng)
         if round_number == IDENTIFY_ROUNDS:
-            # the last round resets without refitting the rest (its covariance is then
-            # the last one judged)
-            outcome = replace(outcome, params=lm_params, covar=None, var_names=())
-            covariance = None
-            break
-        outcome = minimise(problem, lm_params, stage, rng)
+            covariance = identifiability(
+                _data_residual(problem), {n: float(outcome.params[n].value) for n in free},
+                {n: seeded[n] for n in free}, _bounds(outcome.params, free),
+                judge=False).covariance
     fitted = problem.values(outcome.params)
     metrics = problem.metrics(fitted)
     verdict = stage_verdict(metrics, problem.targets,
@@ -319,6 +334,62 @@ def _fitted(problem: StageProblem, outcome: SolveOutcome, free: list[str],
     return result, fitted
 
 
+def _keep_valid(model: TyreModel, stage: Stage, rows, problem: StageProblem,
+                outcome: SolveOutcome, rng: np.random.Generator) -> SolveOutcome:
+    """``outcome``, or, when its parameters fail the check of a written file in one of
+    the stage's parameters, the stage refitted from it with the validity penalties of
+    :func:`~tyrefit.fit.validity.stage_penalty` at rising weights (from the start, or at
+    full weight at once, they trap the optimiser far from the data). The problem keeps
+    the full-weight penalty for later refits."""
+    if stage.transient or not _invalid(model, problem.values(outcome.params), stage.vary):
+        return outcome
+    for weight in CONTINUATION:
+        penalty = stage_penalty(model, stage.name, stage.channels, rows, weight=weight)
+        if penalty is None:
+            return outcome
+        problem.penalty = penalty
+        outcome = minimise(problem, outcome.params, stage, rng)
+    return outcome
+
+
+def _invalid(model: TyreModel, params: ParameterSet, names: tuple[str, ...]) -> bool:
+    """Whether ``params`` fail the check of a written file (an error finding) in one of
+    ``names`` (a finding about another stage's parameter is not this stage's to fix)."""
+    return any(f.severity == "error" and (f.parameter is None or f.parameter in names)
+               for f in check_fitted(model, params))
+
+
+def _data_residual(problem: StageProblem):
+    """The stage's residual without the validity penalties (an active constraint pins a
+    combination of parameters: judged with it, that combination would look collinear)."""
+    def residual(lm_params: lmfit.Parameters) -> np.ndarray:
+        saved, problem.penalty = problem.penalty, None
+        try:
+            return problem.residual(lm_params)
+        finally:
+            problem.penalty = saved
+
+    return residual
+
+
+def _bounds(lm_params: lmfit.Parameters, names: list[str]) -> dict[str, tuple[float, float]]:
+    return {n: (lm_params[n].min, lm_params[n].max) for n in names}
+
+
+def _refit(problem: StageProblem, model: TyreModel, stage: Stage, seeded: ParameterSet,
+           outcome: SolveOutcome, free: list[str], rng: np.random.Generator
+           ) -> SolveOutcome | None:
+    """The stage refitted with only ``free`` varied (from ``outcome``'s values, the others
+    at their start values); None when nothing is left to vary."""
+    if not free:
+        return None
+    lm_params = _lm_parameters(model, stage, seeded, free)
+    for name in free:
+        if not lm_params[name].expr:
+            lm_params[name].set(value=float(outcome.params[name].value))
+    return minimise(problem, lm_params, stage, rng)
+
+
 def _lm_parameters(model: TyreModel, stage: Stage, seeded: ParameterSet, free: list[str]
                    ) -> lmfit.Parameters:
     lm_params = lmfit.Parameters()
@@ -338,7 +409,6 @@ def _lm_parameters(model: TyreModel, stage: Stage, seeded: ParameterSet, free: l
 def for_model(model: TyreModel, plan: FitPlan) -> FitPlan:
     """A family plan (``model = "mf"``) names parameters of every member; keep the ones
     this member has. Names no member knows stay, so that typos are still caught."""
-    from dataclasses import replace
 
     from tyrefit import models
 
@@ -387,7 +457,7 @@ def _order(lm_params: lmfit.Parameters, low: str, high: str, params: ParameterSe
     """Keep ``low <= high`` during the fit (for example UMIN <= UMAX): with both free,
     ``low`` becomes ``lo + f (high - lo)`` with the fraction ``f`` in [0, 1] the fitted
     parameter; with one free, its bound moves to the other's value."""
-    if params[low] > params[high]:
+    if params[low] > params[high] + 1e-9 * max(abs(params[high]), 1.0):
         raise FitError(f"stage '{stage}': start values {low} = {params[low]:g} > "
                        f"{high} = {params[high]:g}, but the plan orders {low} <= {high}",
                        hint="change the start file")
@@ -398,7 +468,8 @@ def _order(lm_params: lmfit.Parameters, low: str, high: str, params: ParameterSe
         fraction = (p.value - lo) / span if span > 0 else 1.0
         lm_params.add(f"{ORDER_PREFIX}{low}", value=min(max(fraction, 0.0), 1.0),
                       min=0.0, max=1.0)
-        p.set(expr=f"{lo!r} + {ORDER_PREFIX}{low} * ({high} - {lo!r})")
+        # min(): the fraction 1 must not give a low one rounding above high
+        p.set(expr=f"min({high}, {lo!r} + {ORDER_PREFIX}{low} * ({high} - {lo!r}))")
     elif low in lm_params:
         lm_params[low].set(max=min(lm_params[low].max, params[high]))
     elif high in lm_params:

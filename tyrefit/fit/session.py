@@ -24,7 +24,7 @@ from tyrefit.fit.data import FitData
 from tyrefit.fit.fitter import fit
 from tyrefit.fit.plan import FitPlan
 from tyrefit.fit.result import FitResult
-from tyrefit.fit.starts import prepare_start
+from tyrefit.fit.starts import StartNote, prepare_start
 from tyrefit.io.measurements import Measurement
 from tyrefit.params import ParameterSet
 
@@ -62,11 +62,15 @@ def load_fit_data(
     points_per_curve: int | None = DEFAULT_POINTS_PER_CURVE,
     average_passes: bool = True,
     lowpass_hz: float | None = None,
+    allow_mixed: bool = False,
 ) -> PreparedData:
     """Condition every measurement twice (binned for steady stages, unbinned for
-    transient ones) and join them into one :class:`FitData`."""
+    transient ones) and join them into one :class:`FitData` (each file its own time
+    series). Files of different tyres (:func:`tyre_identity`) are an error unless
+    ``allow_mixed``."""
     parts, notes = [], []
     suggestions: dict[str, dict] = {}
+    identities: list[tuple[str, dict[str, Any]]] = []
     for m in measurements:
         binned = condition(m, points_per_curve=points_per_curve,
                            average_passes=average_passes, lowpass_hz=lowpass_hz)
@@ -85,9 +89,67 @@ def load_fit_data(
         parts.append(part)
         notes += [f"{Path(str(m.source)).name if m.source else 'data'}: {n}"
                   for n in binned.notes]
-        for key, value in suggest_nominals(binned).items():
+        suggested = suggest_nominals(binned)
+        for key, value in suggested.items():
             suggestions.setdefault(key, value)
+        identities.append((str(m.source or "data"), tyre_identity(m, suggested)))
+    if not allow_mixed:
+        _same_tyre(identities)
     return PreparedData(FitData.concat(parts), suggestions, notes)
+
+
+#: free radii of one tyre in two files differ by less than this (relative)
+RADIUS_TOLERANCE = 0.03
+
+
+def tyre_identity(measurement: Measurement, suggested: Mapping[str, Mapping] | None = None
+                  ) -> dict[str, Any]:
+    """What a measurement says about its tyre: ``id`` (a tyre id in the metadata),
+    ``made_from`` (the property file a virtual rig ran), ``size`` (a tyre size in the
+    title), ``radius`` [m] (a declared unloaded radius, else the one the data suggest)."""
+    from tyrefit.fit.starts import geometry_from_metadata
+
+    meta = measurement.metadata
+    out: dict[str, Any] = {}
+    for key in ("tyre_id", "tireid", "tire_id", "tyre"):
+        if meta.get(key):
+            out["id"] = str(meta[key]).strip()
+            break
+    if meta.get("parameters_sha256"):
+        out["made_from"] = str(meta["parameters_sha256"])
+    geometry = geometry_from_metadata(meta)
+    if geometry.get("WIDTH") and geometry.get("RIM_RADIUS"):
+        out["size"] = (round(geometry["WIDTH"], 4), round(geometry["RIM_RADIUS"], 4))
+    radius = (meta.get("nominal") or {}).get("UNLOADED_RADIUS") or (
+        (suggested or {}).get("UNLOADED_RADIUS") or {}).get("value")
+    if radius:
+        out["radius"] = float(radius)
+    return out
+
+
+def _same_tyre(identities: list[tuple[str, dict[str, Any]]]) -> None:
+    """Refuse files whose tyre ids, source tyre files, sizes or free radii differ."""
+    from tyrefit.errors import InputError
+
+    if len(identities) < 2:
+        return
+    first_name, first = identities[0]
+    for name, other in identities[1:]:
+        for key, what in (("id", "tyre id"), ("made_from", "tyre property file"),
+                          ("size", "tyre size")):
+            if key in first and key in other and first[key] != other[key]:
+                raise InputError(
+                    f"{Path(first_name).name} and {Path(name).name} are of different tyres "
+                    f"({what} {first[key]} and {other[key]})", path=name,
+                    hint="fit each tyre on its own, or pass --allow-mixed (allow_mixed=True) "
+                    "to fit them as one")
+        a, b = first.get("radius"), other.get("radius")
+        if a and b and abs(a - b) > RADIUS_TOLERANCE * max(a, b):
+            raise InputError(
+                f"{Path(first_name).name} and {Path(name).name} look like different tyres "
+                f"(free radius {a * 1000:.1f} mm and {b * 1000:.1f} mm)", path=name,
+                hint="fit each tyre on its own, or pass --allow-mixed (allow_mixed=True) "
+                "to fit them as one")
 
 
 def sweep_hysteresis(series, points_per_curve: int) -> float:
@@ -148,17 +210,58 @@ def run_fit(
     start: ParameterSet | None,
     *,
     nominal: Mapping[str, float] | None = None,
+    geometry: Mapping[str, float] | None = None,
     seed: int = 0,
     dynamics: str = "auto",
     progress: Callable[[str], None] | None = None,
     provenance: Mapping[str, Any] | None = None,
-) -> tuple[FitResult, list[str]]:
-    """Prepare start values and fit; returns the result and the start notes."""
+) -> tuple[FitResult, list[StartNote]]:
+    """Prepare start values and fit; returns the result and the start notes (template
+    geometry flagged among them)."""
     start_params, notes = prepare_start(model, prepared.data, start, nominal=nominal,
-                                        suggestions=prepared.suggestions)
+                                        suggestions=prepared.suggestions, geometry=geometry)
     result = fit(model, prepared.data, plan, start_params, seed=seed, dynamics=dynamics,
                  progress=progress, provenance=provenance)
     return result, notes
+
+
+@dataclass(frozen=True)
+class FitRun:
+    """A finished fit with what it was fitted to: the result, the conditioned data and
+    the notes of conditioning and start values."""
+
+    result: FitResult
+    data: FitData
+    conditioning_notes: list[str]
+    start_notes: list[StartNote]
+
+
+def fit_measurements(
+    measurements: Sequence[Measurement],
+    model: TyreModel,
+    plan: FitPlan,
+    start: ParameterSet | None = None,
+    *,
+    nominal: Mapping[str, float] | None = None,
+    geometry: Mapping[str, float] | None = None,
+    points_per_curve: int | None = DEFAULT_POINTS_PER_CURVE,
+    average_passes: bool = True,
+    lowpass_hz: float | None = None,
+    allow_mixed: bool = False,
+    seed: int = 0,
+    dynamics: str = "auto",
+    progress: Callable[[str], None] | None = None,
+    provenance: Mapping[str, Any] | None = None,
+) -> FitRun:
+    """Condition, start and fit measurements already read (the path behind both
+    ``tyrefit fit`` and :func:`fit_files`)."""
+    prepared = load_fit_data(measurements, points_per_curve=points_per_curve,
+                             average_passes=average_passes, lowpass_hz=lowpass_hz,
+                             allow_mixed=allow_mixed)
+    result, notes = run_fit(model, prepared, plan, start, nominal=nominal, geometry=geometry,
+                            seed=seed, dynamics=dynamics, progress=progress,
+                            provenance=provenance)
+    return FitRun(result, prepared.data, prepared.notes, notes)
 
 
 def fit_files(
@@ -172,6 +275,8 @@ def fit_files(
     convention: str | None = None,
     side: str | None = None,
     nominal: Mapping[str, float] | None = None,
+    geometry: Mapping[str, float] | None = None,
+    allow_mixed: bool = False,
     seed: int = 0,
     dynamics: str = "auto",
     progress: Callable[[str], None] | None = None,
@@ -182,8 +287,11 @@ def fit_files(
     property file with start values; ``plan``: a :class:`FitPlan` or a plan TOML
     (default: the model's built-in plan); ``format``, ``mapping``, ``convention``,
     ``side``: how to read the files (see :func:`tyrefit.io.measurements.read_measurements`);
-    ``nominal``: FNOMIN, UNLOADED_RADIUS, NOMPRES, LONGVL in SI. ``result.tyre()`` is the
-    fitted tyre.
+    ``nominal``: FNOMIN, UNLOADED_RADIUS, NOMPRES, LONGVL in SI (or the model's own names);
+    ``geometry``: WIDTH, RIM_RADIUS, ... in SI; ``allow_mixed``: fit files of different
+    tyres together. ``result.tyre()`` is the fitted tyre; ``result.success`` is False when
+    a primary stage failed or the fitted parameters fail the file check
+    (``result.findings``).
     """
     from tyrefit.io.measurements import read_measurements
 
@@ -191,12 +299,11 @@ def fit_files(
     files = [paths] if isinstance(paths, (str, Path)) else list(paths)
     measurements = [read_measurements(p, format=format, mapping=mapping,
                                       convention=convention, side=side) for p in files]
-    prepared = load_fit_data(measurements)
-    result, _ = run_fit(tyre_model, prepared, plan, start_params, nominal=nominal,
-                        seed=seed, dynamics=dynamics, progress=progress,
-                        provenance={"plan": plan.source,
-                                    "start": str(start) if start else "template"})
-    return result
+    return fit_measurements(measurements, tyre_model, plan, start_params, nominal=nominal,
+                            geometry=geometry, allow_mixed=allow_mixed, seed=seed,
+                            dynamics=dynamics, progress=progress,
+                            provenance={"plan": plan.source,
+                                        "start": str(start) if start else "template"}).result
 
 
 def resolve_fit(model: str | None, start: str | Path | None,

@@ -4,7 +4,8 @@ The covariance of the varied parameters is ``(JᵀJ)⁻¹ χ²/(N − n)`` (as l
 from the Jacobian of the stage's residuals at the result. A parameter is *not identified*
 when the data cannot determine it: its standard error exceeds
 :data:`STDERR_RATIO` × max(|value|, |start|, :data:`STDERR_FLOOR`), it is the less
-determined member of a pair correlated beyond :data:`CORRELATION_LIMIT`, or it leads a
+member of a pair correlated beyond :data:`CORRELATION_LIMIT` whose start value costs the
+fit least, or it leads a
 direction of the scaled Jacobian whose singular value is below :data:`SINGULAR` of the
 largest (a degenerate direction); parameters are set aside one at a time, worst first
 (:func:`identifiability`). A stage whose fit explains
@@ -15,14 +16,14 @@ level of the measurement, is not identified as a whole.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import lmfit
 import numpy as np
 import pandas as pd
 
-from tyrefit.fit.problem import ORDER_PREFIX
+from tyrefit.errors import TyrefitError
 from tyrefit.fit.result import ChannelMetrics, Covariance, Held
 
 STDERR_RATIO = 10.0
@@ -34,36 +35,6 @@ MIN_R2 = 0.5
 SIGNAL_TO_NOISE = 2.0
 #: relative finite-difference step of the Jacobian (scipy's forward step)
 JACOBIAN_STEP = 1.5e-8
-
-
-def moved(lm_params: lmfit.Parameters, name: str, relative: float
-          ) -> tuple[lmfit.Parameters, float]:
-    """A copy with ``name`` moved by a small step (down at its upper bound), expression
-    parameters updated; and the step."""
-    value = lm_params[name].value
-    step = relative * max(abs(value), 1.0)
-    if value + step > lm_params[name].max:
-        step = -step
-    out = lm_params.copy()
-    out[name].set(value=value + step)
-    out.update_constraints()
-    return out, step
-
-
-def variables(lm_params: lmfit.Parameters) -> list[str]:
-    """The free variables of an lmfit parameter set (no expressions)."""
-    return [n for n, p in lm_params.items() if p.vary and not p.expr]
-
-
-def jacobian(residual, lm_params: lmfit.Parameters, names: Sequence[str],
-             base: np.ndarray | None = None) -> np.ndarray:
-    """Forward-difference Jacobian of ``residual`` by the variables ``names``."""
-    base = residual(lm_params) if base is None else base
-    jac = np.empty((base.size, len(names)))
-    for j, name in enumerate(names):
-        shifted, step = moved(lm_params, name, JACOBIAN_STEP)
-        jac[:, j] = (residual(shifted) - base) / step
-    return jac
 
 
 def variable_covariance(jac: np.ndarray, residual: np.ndarray) -> np.ndarray | None:
@@ -78,18 +49,6 @@ def variable_covariance(jac: np.ndarray, residual: np.ndarray) -> np.ndarray | N
     return covar if np.all(np.isfinite(covar)) else None
 
 
-def parameter_covariance(lm_params: lmfit.Parameters, var_names: Sequence[str],
-                         covar: np.ndarray, names: Sequence[str]) -> Covariance:
-    """Covariance of the model parameters ``names`` from the covariance of the fit's
-    variables, mapped through the Jacobian of the parameters by the variables (an
-    ordered pair's ``low`` is an expression of a fraction and its partner)."""
-    jac = np.zeros((len(names), len(var_names)))
-    for j, var in enumerate(var_names):
-        shifted, step = moved(lm_params, var, 1e-7)
-        jac[:, j] = [(shifted[n].value - lm_params[n].value) / step for n in names]
-    return Covariance(tuple(names), jac @ np.asarray(covar, dtype=float) @ jac.T)
-
-
 @dataclass(frozen=True)
 class Identifiability:
     """What the Jacobian at a stage's result says: the covariance of its parameters and
@@ -99,55 +58,78 @@ class Identifiability:
     not_identified: tuple[Held, ...]
 
 
-def identifiability(residual, lm_params: lmfit.Parameters, names: Sequence[str],
-                    starts: dict[str, float], covar: np.ndarray | None = None,
-                    var_names: Sequence[str] = ()) -> Identifiability:
+def identifiability(residual: Callable[[lmfit.Parameters], np.ndarray],
+                    values: Mapping[str, float], starts: Mapping[str, float],
+                    bounds: Mapping[str, tuple[float, float]], *, judge: bool = True
+                    ) -> Identifiability:
     """Covariance and not-identified parameters of a stage result (see the module doc).
 
-    ``names``: the stage's free model parameters; ``starts``: their start values;
-    ``covar``/``var_names``: lmfit's covariance of the variables when it has one.
+    ``residual``: the stage's residual function of an lmfit parameter set; ``values``:
+    the fitted values of the stage's free model parameters; ``starts``: their start
+    values; ``bounds``: their bounds (finite-difference steps stay inside); ``judge``
+    False: the covariance only, nobody set aside. Judged in the
+    model's parameters (not lmfit's variables: an ordered pair's fraction is no
+    parameter).
 
     Parameters are judged one at a time, worst first, on the Jacobian at the result:
     the worst offender (a member of a degenerate direction, else the largest standard
     error relative to its size, else the less determined member of a pair correlated
-    beyond :data:`CORRELATION_LIMIT`) is set aside and the others judged again with it
+    beyond :data:`CORRELATION_LIMIT`, the one whose start value costs the fit least) is
+    set aside and the others judged again with it
     fixed (the covariance of the rest given it), until every remaining parameter passes.
-    Returns the covariance of all ``names`` when none is set aside."""
-    var_names = list(var_names) or variables(lm_params)
-    base = residual(lm_params)
-    jac = jacobian(residual, lm_params, var_names, base)
-    dof = base.size - len(var_names)
+    Returns the covariance when none is set aside."""
+    names = list(values)
+    base = residual(_plain(values))
+    jac = np.empty((base.size, len(names)))
+    for j, name in enumerate(names):
+        step = JACOBIAN_STEP * max(abs(values[name]), 1.0)
+        if values[name] + step > bounds.get(name, (-math.inf, math.inf))[1]:
+            step = -step
+        try:
+            shifted = residual(_plain({**values, name: values[name] + step}))
+        except TyrefitError:
+            # the model refuses the step (an ordered partner at the same value): step back
+            step = -step
+            shifted = residual(_plain({**values, name: values[name] + step}))
+        jac[:, j] = (shifted - base) / step
+    dof = base.size - len(names)
     scale2 = float(base @ base) / dof if dof > 0 else math.nan
-    model_name = {v: v.removeprefix(ORDER_PREFIX) for v in var_names}
-    size = np.array([max(abs(lm_params[v].value),
-                         0.0 if v.startswith(ORDER_PREFIX) else abs(starts.get(v, 0.0)),
-                         STDERR_FLOOR) for v in var_names])
+    size = np.array([max(abs(values[n]), abs(starts.get(n, 0.0)), STDERR_FLOOR)
+                     for n in names])
     info = (jac * size).T @ (jac * size)    # information of the relative parameters
-    remaining = list(range(len(var_names)))
+    moved = np.array([values[n] - starts.get(n, values[n]) for n in names]) / size
+    remaining = list(range(len(names)))
     held: dict[str, Held] = {}
-    while remaining and math.isfinite(scale2):
-        worst = _worst(info[np.ix_(remaining, remaining)], scale2)
+    while judge and remaining and math.isfinite(scale2):
+        worst = _worst(info[np.ix_(remaining, remaining)], scale2, moved[remaining])
         if worst is None:
             break
         index, test, detail, reason = worst
-        name = model_name[var_names[remaining[index]]]
+        name = names[remaining[index]]
         if "partner" in detail:
-            detail["partner"] = model_name[var_names[remaining[detail["partner"]]]]
+            detail["partner"] = names[remaining[detail["partner"]]]
             reason = reason.format(partner=detail["partner"])
         held[name] = Held(name, "not identified", reason, detail={"test": test, **detail})
         del remaining[index]
-    if held:
+    if held or not math.isfinite(scale2):
         return Identifiability(None, tuple(held.values()))
-    if covar is None:
-        covar = variable_covariance(jac, base)
-    cov = (parameter_covariance(lm_params, var_names, covar, names)
-           if covar is not None else None)
-    return Identifiability(cov, ())
+    covar = variable_covariance(jac, base)
+    return Identifiability(None if covar is None else Covariance(tuple(names), covar), ())
 
 
-def _worst(info: np.ndarray, scale2: float) -> tuple[int, str, dict, str] | None:
+def _plain(values: Mapping[str, float]) -> lmfit.Parameters:
+    out = lmfit.Parameters()
+    for name, value in values.items():
+        out.add(name, value=float(value))
+    return out
+
+
+def _worst(info: np.ndarray, scale2: float, moved: np.ndarray
+           ) -> tuple[int, str, dict, str] | None:
     """The worst-determined relative parameter of an information matrix ``JᵀJ`` (in
-    units of each parameter's size), or None when all pass."""
+    units of each parameter's size), or None when all pass. Of a correlated pair, the
+    member set aside is the one whose return to its start value (``moved``: fitted
+    minus start, relative) costs the fit least, ``moved² / variance``."""
     w, v = np.linalg.eigh(info)
     if w[-1] <= 0:
         return 0, "singular", {}, "the data do not depend on it"
@@ -166,7 +148,8 @@ def _worst(info: np.ndarray, scale2: float) -> tuple[int, str, dict, str] | None
     np.fill_diagonal(r, 0.0)
     i, k = np.unravel_index(int(np.argmax(np.abs(r))), r.shape)
     if abs(r[i, k]) > CORRELATION_LIMIT:
-        worse, partner = (i, k) if relative[i] >= relative[k] else (k, i)
+        cost = moved ** 2 / np.maximum(relative ** 2, 1e-300)
+        worse, partner = (i, k) if cost[i] <= cost[k] else (k, i)
         return (int(worse), "correlation", {"partner": int(partner), "r": float(r[i, k])},
                 f"correlated {r[i, k]:+.4f} with {{partner}}: the data determine only "
                 "their combination")

@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 
 from tyrefit import __version__
+from tyrefit.conditioning.levels import same_level_ids
 from tyrefit.conventions import FRAME
 from tyrefit.core import TyreModel, as_inputs
 from tyrefit.errors import FitError, InputError, OutputError
@@ -42,13 +43,11 @@ from tyrefit.report.figures import Curve, PlotLine, ReportFigure, curve_figure, 
 from tyrefit.report.uncertainty import curve_sigma, fit_covariances
 from tyrefit.report.views import (
     CHANNEL_ORDER,
-    CLUSTER_TOLERANCE,
     HELD,
     SYMBOL,
     VIEWS,
     Panel,
     View,
-    clusters,
     condition_label,
     envelope_panels,
     panels,
@@ -391,7 +390,7 @@ def _residual_figures(report: FitReport, view_panels, evaluation: _Evaluation) -
             if held == view.x or held not in rows:
                 continue
             levels = np.array([p.condition.get(held, math.nan) for p in items])
-            if np.unique(clusters(levels, CLUSTER_TOLERANCE[held])).size < 2:
+            if same_level_ids(levels, held).max(initial=-1) < 1:
                 continue
             figures.append(residual_figure(
                 f"residuals_{view.name}_{held}", f"{SYMBOL[channel]} residuals against "
