@@ -186,3 +186,33 @@ def test_limit_checks_of_the_same_inputs_are_kept_per_limits():
     fresh = tyre.model.evaluate(as_inputs(**inputs.as_dict()), narrow, outputs=("fy",))
     np.testing.assert_array_equal(fresh["fy"], clipped["fy"])
     assert not np.array_equal(fresh["fy"], first["fy"])
+
+
+GROUPS_OF_PARAMETERS = [("PKY1", "PDY1"), ("QBZ1", "QDZ6", "SSZ1"), ("RBX1", "RCX1"),
+                        ("RBY1", "RVY5"), ("QSX1", "QSX4"), ("QSY1", "QSY7"),
+                        ("Q_FZ2", "Q_RE0", "BREFF"), ("PCFX1", "PCFY1"), ("LMUY",),
+                        ("PDXP1", "QDTP1")]
+
+
+@pytest.mark.parametrize("name", ["mf52", "mf61", "mf62"])
+@pytest.mark.parametrize("options", [{}, {"turn_slip": True}], ids=["default", "turn_slip"])
+def test_parameter_sets_in_one_call_equal_the_points_repeated(name, options):
+    tyre = tyrefit.load(name)
+    model, params = tyre.model, tyre.params
+    inputs = _grid(params, n=30)
+    allowed = model.per_point_parameters()
+    for group in GROUPS_OF_PARAMETERS:
+        group = [g for g in group if g in allowed]
+        varied = {g: params[g] * np.array([1.0, 1.001, 0.999]) + np.array([0.0, 1e-4, 0.0])
+                  for g in group}
+        sets = model.evaluate_sets(inputs, params, varied, **options)
+        repeated = model.evaluate_varied(inputs.take(np.tile(np.arange(30), 3)), params,
+                                         {g: np.repeat(v, 30) for g, v in varied.items()},
+                                         **options)
+        assert list(sets) == list(repeated)
+        for channel in OUTPUTS:
+            assert _same(sets[channel], repeated[channel]), (group, channel)
+        for mask, value in repeated.diagnostics["clipped"].items():
+            assert _same(sets.diagnostics["clipped"][mask], value)
+        part = model.evaluate_sets(inputs, params, varied, outputs=("mz", "fy"), **options)
+        assert _same(part["mz"], sets["mz"]) and _same(part["fy"], sets["fy"])

@@ -269,3 +269,26 @@ def test_selected_outputs_equal_the_full_series(lag):
     assert {"fy", "mz"} <= set(part) and "rl" not in part
     for name in ("fy", "mz", *(("kappa_lag", "alpha_lag") if lag == "slip" else ())):
         np.testing.assert_array_equal(part[name], full[name], err_msg=name)
+
+
+@pytest.mark.parametrize("lag", ["slip", "force"])
+def test_restarts_equal_separate_runs(lag):
+    """Independent runs in one call (one scan) equal each run evaluated on its own."""
+    p = GIM.default_params()
+    t = np.arange(0.0, 3.0, 0.01)
+    alpha = np.radians(5.0) * np.sin(2.0 * t) + np.radians(2.0) * (t >= 2.0)
+    kappa = 0.03 * np.cos(3.0 * t)
+    vx = np.where(t < 1.0, 20.0, 8.0)
+    restarts = [100, 200]
+    whole = evaluate_transient(GIM, p, t, fz=4000.0, vx=vx, alpha=alpha, kappa=kappa,
+                               lag=lag, restarts=restarts, kappa0=0.01)
+    for a, b in ((0, 100), (100, 200), (200, 300)):
+        part = evaluate_transient(GIM, p, t[a:b], fz=4000.0, vx=vx[a:b], alpha=alpha[a:b],
+                                  kappa=kappa[a:b], lag=lag, kappa0=0.01 if a == 0 else None)
+        for name in ("fx", "fy", "mz", *(("kappa_lag", "alpha_lag") if lag == "slip"
+                                          else ())):
+            np.testing.assert_allclose(whole[name][a:b], part[name], rtol=1e-12,
+                                       atol=1e-9, err_msg=f"{name} run {a}")
+    assert whole["fy"][100] == pytest.approx(
+        GIM.evaluate(as_inputs(fz=4000.0, vx=8.0, alpha=alpha[100], kappa=kappa[100]),
+                     p).fy[0], rel=1e-12)

@@ -10,8 +10,10 @@ time base.
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable, Mapping
+from functools import lru_cache
 from typing import Any
 
 import lmfit
@@ -36,6 +38,8 @@ from tyrefit.params import ParameterSet
 ORDER_PREFIX = "order__"
 #: residual given to a point where the model returns no finite value
 NON_FINITE_RESIDUAL = 1e6
+#: relative forward-difference step of the Jacobian (scipy's '2-point' default)
+JACOBIAN_STEP = float(np.finfo(float).eps) ** 0.5
 
 Penalty = Callable[[ParameterSet], np.ndarray]
 
@@ -78,6 +82,33 @@ def at_model_slip(model: TyreModel, params: ParameterSet, inputs: TyreInputs,
     return inputs.replace(kappa=(1.0 + inputs.kappa) * (1.0 + kappa_free) - 1.0)
 
 
+@lru_cache(maxsize=32)
+def _takes_outputs(evaluate: Callable[..., Any]) -> bool:
+    """Whether a model's ``evaluate`` takes the ``outputs`` argument of the protocol
+    (models written before it take only inputs and parameters)."""
+    try:
+        parameters = inspect.signature(evaluate).parameters
+    except (TypeError, ValueError):
+        return False
+    return "outputs" in parameters or any(
+        p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters.values())
+
+
+def forward_steps(x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Forward-difference steps of the variables ``x`` within their bounds, as scipy's
+    ``least_squares`` takes them for ``jac="2-point"``: ``sqrt(eps) max(1, |x|)`` with the
+    sign of ``x``, reversed where the step would leave the bounds, shrunk to the room
+    left where neither direction fits; returned as the representable ``(x + h) - x``."""
+    h = JACOBIAN_STEP * np.where(x >= 0.0, 1.0, -1.0) * np.maximum(1.0, np.abs(x))
+    lower_room, upper_room = x - lower, upper - x
+    moved = x + h
+    fitting = np.abs(h) <= np.maximum(lower_room, upper_room)
+    h = np.where(((moved < lower) | (moved > upper)) & fitting, -h, h)
+    h = np.where(~fitting & (upper_room >= lower_room), upper_room, h)
+    h = np.where(~fitting & (upper_room < lower_room), -lower_room, h)
+    return (x + h) - x
+
+
 def channel_metrics(targets: Mapping[str, np.ndarray], predicted: Mapping[str, np.ndarray]
                     ) -> tuple[ChannelMetrics, ...]:
     """RMSE, NRMSE (% of peak |data|) and R² of each channel; non-finite predictions
@@ -115,6 +146,14 @@ class StageProblem:
         self.targets = {c: rows[c].to_numpy(dtype=float) for c in stage.channels}
         self.scales = {c: residual_scale(rows, c, self.targets[c], stage.scale)
                        for c in stage.channels}
+        # the model computes only the stage's channels, where it can
+        self._outputs = ({"outputs": stage.channels} if _takes_outputs(model.evaluate)
+                         else {})
+        # one model call per Jacobian: steady stages of a model that evaluates several
+        # parameter sets at the same points at once
+        self.has_jacobian = (not stage.transient and hasattr(model, "evaluate_sets")
+                             and not getattr(model, "free_rolling_reference", False)
+                             and set(stage.vary) <= model.per_point_parameters())
 
     def _runs_holding(self, series: pd.DataFrame, rows: pd.DataFrame) -> pd.DataFrame:
         """Set up the transient evaluation: the lag runs through every sample of a
@@ -152,7 +191,7 @@ class StageProblem:
         if not self.stage.transient:
             out = self.model.evaluate(
                 at_model_slip(self.model, params, self.inputs, self.options), params,
-                **self.options)
+                **self._outputs, **self.options)
             return {c: out[c] for c in self.stage.channels}
         from tyrefit.models.transient import evaluate_transient
 
@@ -163,7 +202,7 @@ class StageProblem:
                 self.options)
             run_inputs["kappa"] = shifted.kappa
         out = evaluate_transient(self.model, params, self.run_time, restarts=self.restarts,
-                                 **run_inputs, **self.options)
+                                 **self._outputs, **run_inputs, **self.options)
         return {c: out[c][self.where] for c in self.stage.channels}
 
     def values(self, lm_params: lmfit.Parameters) -> ParameterSet:
@@ -180,6 +219,59 @@ class StageProblem:
             parts.append(self.penalty(params))
         res = np.concatenate(parts)
         return np.where(np.isfinite(res), res, NON_FINITE_RESIDUAL)
+
+    def jacobian(self, lm_params: lmfit.Parameters) -> np.ndarray:
+        """Forward-difference Jacobian of :meth:`residual` by the free variables of
+        ``lm_params`` (in their order; steps as scipy's ``"2-point"``,
+        :func:`forward_steps`), with one model call for every column: the parameter
+        sets of the columns at the stage's points (``model.evaluate_sets``, which
+        evaluates once what the varied parameters do not change; only where
+        :attr:`has_jacobian`). Penalty
+        columns are differences of penalties too, except where every penalty of the
+        point is zero (a valid parameter set: the steps do not reach a boundary)."""
+        names = [n for n, p in lm_params.items() if p.vary and not p.expr]
+        x = np.array([lm_params[n].value for n in names], dtype=float)
+        steps = forward_steps(x, np.array([lm_params[n].min for n in names], dtype=float),
+                              np.array([lm_params[n].max for n in names], dtype=float))
+        base = self.values(lm_params)
+        values = base.to_dict()
+        changes: list[dict[str, float]] = []
+        expressions = [n for n, p in lm_params.items() if p.expr]
+        for name, value, step in zip(names, x, steps, strict=True):
+            change = {name: value + step} if not name.startswith(ORDER_PREFIX) else {}
+            if expressions:  # (an ordered pair: its partner moves with the fraction)
+                shifted = lm_params.copy()
+                shifted[name].set(value=value + step)
+                shifted.update_constraints()
+                change.update({n: shifted[n].value for n in expressions
+                               if shifted[n].value != values[n]})
+            changes.append(change)
+        residuals = self._residuals_of_changes(base, values, changes)
+        return (residuals[1:] - residuals[0]).T / steps
+
+    def _residuals_of_changes(self, base: ParameterSet, values: dict[str, float],
+                              changes: list[dict[str, float]]) -> np.ndarray:
+        """Residual vectors (rows) of ``base`` and of ``base`` with each of ``changes``,
+        from one model call."""
+        n, count = len(self.inputs), len(changes) + 1
+        varied = {}
+        for name in {k for change in changes for k in change}:
+            per_set = np.full(count, values[name])
+            for i, change in enumerate(changes, start=1):
+                per_set[i] = change.get(name, values[name])
+            varied[name] = per_set
+        out = self.model.evaluate_sets(self.inputs, base, varied,
+                                       outputs=self.stage.channels, **self.options)
+        fit = np.concatenate([((np.asarray(out[c]).reshape(count, n) - self.targets[c])
+                               / self.scales[c]) for c in self.stage.channels], axis=1)
+        if self.penalty is not None:
+            first = self.penalty(base)
+            penalties = [first] * count
+            if first.any():
+                penalties[1:] = [self.penalty(base.with_values(**change))
+                                 for change in changes]
+            fit = np.concatenate([fit, np.array(penalties)], axis=1)
+        return np.where(np.isfinite(fit), fit, NON_FINITE_RESIDUAL)
 
     def metrics(self, params: ParameterSet) -> tuple[ChannelMetrics, ...]:
         """Goodness of fit of each channel on the stage's points."""

@@ -29,6 +29,10 @@ STALL = 5e-3
 
 
 class Residual(Protocol):
+    """A stage's residuals; a problem whose ``has_jacobian`` is True also gives their
+    Jacobian by the free variables, ``jacobian(lm_params)`` (then used instead of
+    scipy's finite differences of ``residual``)."""
+
     def residual(self, lm_params: lmfit.Parameters) -> np.ndarray: ...
 
 
@@ -107,8 +111,23 @@ def polish(problem: Residual, lm_params: lmfit.Parameters, stage: Stage) -> Solv
     start_cost = float(np.sum(problem.residual(lm_params) ** 2))
 
     def run(params: lmfit.Parameters, limit: int) -> SolveOutcome:
-        return SolveOutcome.of(lmfit.minimize(problem.residual, params,
-                                              method="least_squares", max_nfev=limit, **kws))
+        if not getattr(problem, "has_jacobian", False):
+            return SolveOutcome.of(lmfit.minimize(problem.residual, params,
+                                                  method="least_squares", max_nfev=limit,
+                                                  **kws))
+        # one call per Jacobian; the budget still counts the residual evaluations the
+        # finite differences would have made (a Jacobian as one per variable)
+        columns = sum(1 for p in params.values() if p.vary and not p.expr)
+        calls = [0]
+
+        def jacobian(lm_params: lmfit.Parameters) -> np.ndarray:
+            calls[0] += 1
+            return problem.jacobian(lm_params)
+
+        outcome = SolveOutcome.of(lmfit.minimize(
+            problem.residual, params, method="least_squares", jac=jacobian,
+            max_nfev=max(limit // (columns + 1), 2), **kws))
+        return replace(outcome, nfev=outcome.nfev + columns * calls[0])
 
     result = run(lm_params, min(chunk, budget))
     nfev = result.nfev + 1

@@ -116,6 +116,7 @@ def lag_in_distance(
     scale: Any = 1.0,
     y0: float | None = None,
     v_low: float = V_LOW,
+    restarts: np.ndarray | None = None,
 ) -> np.ndarray:
     """Solve ``σ dy/ds + y = scale·x`` over the rolled distance ``ds = max(|vx|, v_low) dt``.
 
@@ -127,6 +128,8 @@ def lag_in_distance(
                    + scale[k] [(1 - e^{-h}) x[k] + (1 - (1 - e^{-h})/h)(x[k+1] - x[k])]
 
     ``y0`` defaults to ``scale[0]·x[0]`` (steady state). ``σ = 0`` gives ``y = scale·x``.
+    ``restarts``: sample indices (> 0) where the lag starts afresh from the steady state
+    ``scale·x`` (independent runs solved in the same scan).
     """
     dt = time_steps(t)
     n = dt.size + 1
@@ -140,6 +143,10 @@ def lag_in_distance(
     gain = -np.expm1(-h)
     ramp = 1.0 - np.divide(gain, h, out=np.ones_like(h), where=h > 0.0)
     c = gain_scale[:-1] * (gain * x[:-1] + ramp * np.diff(x))
+    if restarts is not None and len(restarts):
+        into = np.asarray(restarts, dtype=int) - 1  # the intervals that end at a restart
+        decay[into] = 0.0
+        c[into] = gain_scale[into + 1] * x[into + 1]
     y = linear_recurrence(decay, c, gain_scale[0] * x[0] if y0 is None else float(y0))
     return np.where(raw <= _SIGMA_MIN, gain_scale * x, y)
 
@@ -155,13 +162,15 @@ def relax_slips(
     v_low: float = V_LOW,
     kappa0: float | None = None,
     alpha0: float | None = None,
+    restarts: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Lagged slips ``(kappa', alpha')`` of the deflection-form slip lag (``rigs.md`` §6).
 
     ``t`` [s], ``vx`` [m/s], ``kappa`` [-], ``alpha`` [rad], ``sigma_x``, ``sigma_y`` [m]
     per sample. The deflections ``u = σ_x κ'`` and ``v = σ_y tan α'`` obey
     ``du/ds + u/σ_x = κ`` and ``dv/ds + v/σ_y = tan α``. ``kappa0``/``alpha0``: initial
-    lagged slips (default: the kinematic values at ``t[0]``).
+    lagged slips (default: the kinematic values at ``t[0]``); ``restarts``: sample
+    indices (> 0) where independent runs start from their steady state.
     """
     n = time_steps(t).size + 1
     sx = np.maximum(_as_series("sigma_x", sigma_x, n), _SIGMA_MIN)
@@ -170,8 +179,8 @@ def relax_slips(
     tan_a = np.tan(_as_series("alpha", alpha, n))
     u0 = None if kappa0 is None else sx[0] * kappa0
     v0 = None if alpha0 is None else sy[0] * np.tan(alpha0)
-    u = lag_in_distance(t, vx, k, sx, scale=sx, y0=u0, v_low=v_low)
-    v = lag_in_distance(t, vx, tan_a, sy, scale=sy, y0=v0, v_low=v_low)
+    u = lag_in_distance(t, vx, k, sx, scale=sx, y0=u0, v_low=v_low, restarts=restarts)
+    v = lag_in_distance(t, vx, tan_a, sy, scale=sy, y0=v0, v_low=v_low, restarts=restarts)
     return u / sx, np.arctan(v / sy)
 
 
@@ -250,24 +259,17 @@ def evaluate_transient(
     diagnostics = dict(steady.diagnostics)
     diagnostics.update(lag=lag, sigma_at="kinematic slips", v_low=v_low)
     t = np.asarray(t, dtype=float)
-    runs = _runs(n, restarts)
+    starts = _starts(n, restarts)
     if lag == "force":
         data = dict(steady)
         for name, sig in (("fx", s_x), ("fy", s_y), ("mz", s_y)):
-            if name not in data:
-                continue
-            lagged_force = np.empty(n)
-            for a, b in runs:
-                lagged_force[a:b] = lag_in_distance(t[a:b], inputs.vx[a:b],
-                                                    steady[name][a:b], sig[a:b], v_low=v_low)
-            data[name] = lagged_force
+            if name in data:
+                data[name] = lag_in_distance(t, inputs.vx, steady[name], sig, v_low=v_low,
+                                             restarts=starts)
         return select_outputs(TyreOutputs(data, diagnostics), outputs)
-    kappa_lag, alpha_lag = np.empty(n), np.empty(n)
-    for i, (a, b) in enumerate(runs):
-        kappa_lag[a:b], alpha_lag[a:b] = relax_slips(
-            t[a:b], inputs.vx[a:b], inputs.kappa[a:b], inputs.alpha[a:b], s_x[a:b],
-            s_y[a:b], v_low=v_low, kappa0=kappa0 if i == 0 else None,
-            alpha0=alpha0 if i == 0 else None)
+    kappa_lag, alpha_lag = relax_slips(t, inputs.vx, inputs.kappa, inputs.alpha, s_x, s_y,
+                                       v_low=v_low, kappa0=kappa0, alpha0=alpha0,
+                                       restarts=starts)
     lagged = _lagged_inputs(inputs, steady, kappa_lag, alpha_lag)
     if outputs is not None:
         options["outputs"] = outputs
@@ -279,14 +281,13 @@ def evaluate_transient(
     return TyreOutputs(data, diagnostics)
 
 
-def _runs(n: int, restarts: Any) -> list[tuple[int, int]]:
-    """(start, stop) of the independent runs that ``restarts`` marks (one run if None)."""
+def _starts(n: int, restarts: Any) -> np.ndarray:
+    """The sample indices (> 0, < n) where the independent runs that ``restarts`` marks
+    begin after the first (none if None)."""
     if restarts is None:
-        return [(0, n)]
-    starts = np.unique(np.r_[0, np.asarray(restarts, dtype=int)])
-    starts = starts[(starts >= 0) & (starts < n)]
-    stops = np.r_[starts[1:], n]
-    return list(zip(starts.tolist(), stops.tolist(), strict=True))
+        return np.zeros(0, dtype=int)
+    starts = np.unique(np.asarray(restarts, dtype=int))
+    return starts[(starts > 0) & (starts < n)]
 
 
 def _lagged_inputs(

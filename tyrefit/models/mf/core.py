@@ -14,15 +14,19 @@ stay few, which keeps a block of points in the processor cache (see
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from functools import lru_cache
+from types import SimpleNamespace
 
 import numpy as np
 
-from tyrefit.models.mf.aligning import aligning_factors, aligning_moment
+from tyrefit.models.mf.aligning import AligningMoment, aligning_factors, aligning_moment
 from tyrefit.models.mf.conditions import Conditions, Terms, prepare, shared_terms, times
 from tyrefit.models.mf.forces import (
+    LateralBase,
     LateralPure,
     LateralWeight,
+    LongitudinalPure,
     lateral_base,
     lateral_pure,
     lateral_slope,
@@ -33,6 +37,8 @@ from tyrefit.models.mf.forces import (
 from tyrefit.models.mf.moments import overturning_moment, rolling_resistance
 from tyrefit.models.mf.poly import is_array
 from tyrefit.models.mf.radii import (
+    LoadedRadius,
+    RollingRadius,
     contact_patch,
     loaded_radius_61,
     loaded_radius_62,
@@ -40,7 +46,7 @@ from tyrefit.models.mf.radii import (
     relaxation,
     rolling_radius,
 )
-from tyrefit.models.mf.turnslip import residual_spin, turn_slip
+from tyrefit.models.mf.turnslip import TurnSlip, residual_spin, turn_slip
 
 #: output channels, in MFeval's column order
 OUTPUTS = ("fx", "fy", "fz", "mx", "my", "mz", "kappa", "alpha", "gamma", "phit", "vx", "p",
@@ -89,12 +95,83 @@ def _friction(mu: np.ndarray | float, loaded: np.ndarray | None, n: int) -> np.n
     return times(mu, loaded)
 
 
+class _Reader:
+    """The coefficients ``P`` with a record of the names read."""
+
+    def __init__(self, P: SimpleNamespace):
+        self._P = P
+        self.read: set[str] = set()
+
+    def __getattr__(self, name: str) -> object:
+        self.read.add(name)
+        return getattr(self._P, name)
+
+
+def _tiled(value: object, count: int) -> object:
+    """``value`` (an array, a tuple or dict of arrays, or a dataclass of arrays) with its
+    per-point arrays repeated ``count`` times; floats and None unchanged."""
+    if isinstance(value, np.ndarray):
+        return np.tile(value, count)
+    if isinstance(value, tuple):
+        return tuple(_tiled(v, count) for v in value)
+    if isinstance(value, dict):
+        return {k: _tiled(v, count) for k, v in value.items()}
+    if hasattr(value, "__dataclass_fields__"):
+        return replace(value, **{f: _tiled(getattr(value, f), count)
+                                 for f in value.__dataclass_fields__})
+    return value
+
+
+def _length(value: object) -> int | None:
+    """The number of points of a part's result (None: a value for every point)."""
+    if isinstance(value, np.ndarray):
+        return value.shape[0]
+    if isinstance(value, tuple | list):
+        lengths = [n for n in map(_length, value) if n is not None]
+        return lengths[0] if lengths else None
+    if hasattr(value, "__dataclass_fields__"):
+        return _length([getattr(value, f) for f in value.__dataclass_fields__])
+    return None
+
+
+class _Parts:
+    """Runs the parts of one evaluation: ``fn(P, c, t, *deps)``.
+
+    With ``sets`` = 1, a plain call. With ``sets`` > 1 the coefficients ``varied`` are
+    per-point arrays of ``sets`` x n values (set after set) and the conditions ``c``,
+    ``t`` are of the n points: a part whose inputs are of the n points and that reads
+    no varied coefficient runs once on the n points (its value is the same for every
+    set); the others run on the points repeated once per set.
+    """
+
+    def __init__(self, P: SimpleNamespace, c: Conditions, t: Terms, sets: int,
+                 varied: frozenset[str], base: SimpleNamespace | None):
+        self.P, self.c, self.t, self.sets, self.varied, self.base = P, c, t, sets, varied, base
+        self.n = c.fz.shape[0]
+        self._repeated: tuple[Conditions, Terms] | None = None
+
+    def run(self, fn: Callable[..., object], *deps: object) -> object:
+        if self.sets == 1:
+            return fn(self.P, self.c, self.t, *deps)
+        if all(_length(d) in (None, self.n) for d in deps):
+            reader = _Reader(self.base)
+            value = fn(reader, self.c, self.t, *deps)
+            if not reader.read & self.varied:
+                return value
+        if self._repeated is None:
+            self._repeated = (_tiled(self.c, self.sets), _tiled(self.t, self.sets))
+        c, t = self._repeated
+        deps = tuple(_tiled(d, self.sets) if _length(d) == self.n else d for d in deps)
+        return fn(self.P, c, t, *deps)
+
+
 def evaluate_arrays(fz: np.ndarray, kappa: np.ndarray, alpha: np.ndarray, gamma: np.ndarray,
                     phit: np.ndarray, vx: np.ndarray, p: np.ndarray, omega: np.ndarray,
                     P, version: str, *, turn_slip_on: bool = False,
                     alpha_star: bool = False, limits: bool = True, emit: Emit | None = None,
                     outputs: frozenset[str] | None = None,
                     prepared: tuple[Conditions, Terms] | None = None,
+                    sets: int = 1, base: SimpleNamespace | None = None,
                     ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Evaluate the Magic Formula ``version`` at the operating points.
 
@@ -109,132 +186,183 @@ def evaluate_arrays(fz: np.ndarray, kappa: np.ndarray, alpha: np.ndarray, gamma:
     evaluated ``omega_converged`` and ``rl_converged``. An output may be an input array
     itself (an input passed on unchanged). ``prepared``: the :func:`prepare` and
     :func:`shared_terms` of these inputs and coefficients, when the caller has them.
+
+    ``sets`` > 1: ``sets`` parameter sets at the same points; ``P`` then holds the
+    coefficients that differ between them as arrays of ``sets`` x n values (set after
+    set) and ``base`` the coefficients of one of them (floats). Parts that read no such
+    coefficient are evaluated once (:class:`_Parts`); outputs are of n points (the same
+    for every set) or of ``sets`` x n. Outputs and diagnostics equal, to the last bit,
+    those of the points repeated with ``P``'s arrays as per-point coefficients.
     """
     out: dict[str, np.ndarray] = {}
     put = out.__setitem__ if emit is None else emit
     want = parts_for(outputs)
     wanted = frozenset(OUTPUTS) if outputs is None else outputs
-    n = fz.shape[0]
     if prepared is None:
-        c = prepare(fz, kappa, alpha, gamma, phit, vx, p, P, limits=limits)
-        t = shared_terms(c, P, alpha_star=alpha_star)
+        c = prepare(fz, kappa, alpha, gamma, phit, vx, p, P if base is None else base,
+                    limits=limits)
+        t = shared_terms(c, P if base is None else base, alpha_star=alpha_star)
     else:
         c, t = prepared
     for name, value in (("fz", c.fz_free), ("kappa", c.kappa_out), ("alpha", c.alpha_out),
                         ("gamma", gamma), ("phit", c.phit), ("vx", vx), ("p", c.p)):
         put(name, value)
     diagnostics: dict[str, np.ndarray] = {"clipped": c.clipped, "low_speed": c.low_speed}
+    varied = frozenset(k for k, v in vars(P).items() if isinstance(v, np.ndarray)) \
+        if sets > 1 else frozenset()
+    run = _Parts(P, c, t, sets, varied, base).run
 
-    rr = None
+    rr = ts = None
     if "rolling" in want or "patch" in want or turn_slip_on:
-        cz_nominal = nominal_vertical_stiffness(t.dpi, P)
+        cz_nominal = run(lambda P, c, t: nominal_vertical_stiffness(t.dpi, P))
         if "rolling" in want or turn_slip_on:
-            rr = rolling_radius(c.fz_free, c.kappa_free, c.vx, omega, cz_nominal, P)
+            rr = run(lambda P, c, t, omega, cz: rolling_radius(
+                c.fz_free, c.kappa_free, c.vx, omega, cz, P), omega, cz_nominal)
             put("re", rr.re)
             put("omega", rr.omega)
             diagnostics["omega_converged"] = rr.converged
         if "patch" in want:
-            length, width = contact_patch(c.fz_free, cz_nominal, P, version)
+            length, width = run(lambda P, c, t, cz: contact_patch(c.fz_free, cz, P, version),
+                                cz_nominal)
             put("contact_length", length)
             put("contact_width", width)
             del length, width
         del cz_nominal
-    ts = turn_slip(c, t, rr.omega, P) if turn_slip_on else None
-    fy_direction = c.direction if alpha_star else None
-    fade = c.fade
-    loaded = c.fz != 0.0  # MFeval: zero friction coefficients at zero load
-    loaded = loaded if not loaded.all() else None
+    if turn_slip_on:
+        ts = run(lambda P, c, t, rr: turn_slip(c, t, rr.omega, P), rr)
 
-    fx0 = kxk = None
+    lon = None
     if "longitudinal" in want:
-        lon = longitudinal_pure(c.fz, c.kappa, c.direction, t, P, fade=fade,
-                                zeta1=None if ts is None else ts.zeta1, cap_e=limits)
-        fx0, kxk = lon.fx0, lon.kxk
+        lon = run(lambda P, c, t, ts: longitudinal_pure(
+            c.fz, c.kappa, c.direction, t, P, fade=c.fade,
+            zeta1=None if ts is None else ts.zeta1, cap_e=limits), ts)
         if "mux" in wanted:
-            put("mux", _friction(lon.mux, loaded, n))
-        put("kxk", kxk)
-        del lon
+            put("mux", run(lambda P, c, t, lon: _friction(lon.mux, _loaded(c), len(c.fz)),
+                           lon))
+        put("kxk", lon.kxk)
 
-    fx = fy = None
+    fx = fy = lat = wy = fy0_flat = None
     if "lateral" in want:
-        base = lateral_base(c.fz, t, P, version, ts)
-        lat = lateral_pure(base, t, P, version, direction=fy_direction, fade=fade,
-                           cap_e=limits, slope="slope" in want)
+        base_y = run(lambda P, c, t, ts: lateral_base(c.fz, t, P, version, ts), ts)
+        lat = run(lambda P, c, t, base_y: lateral_pure(
+            base_y, t, P, version, direction=c.direction if alpha_star else None,
+            fade=c.fade, cap_e=limits, slope="slope" in want), base_y)
         put("kya", lat.kya)
         if "muy" in wanted:
-            put("muy", _friction(np.abs(lat.muy) if limits else lat.muy, loaded, n))
+            put("muy", run(lambda P, c, t, lat: _friction(
+                np.abs(lat.muy) if limits else lat.muy, _loaded(c), len(c.fz)), lat))
         if "relaxation" in want:
-            rel = relaxation(c.fz, t, kxk, lat.kya, P, version)
+            rel = run(lambda P, c, t, lon, lat: relaxation(c.fz, t, lon.kxk, lat.kya, P,
+                                                           version), lon, lat)
             for name, value in (("cx", rel.cx), ("cy", rel.cy), ("sigma_x", rel.sigma_x),
                                 ("sigma_y", rel.sigma_y)):
                 put(name, value)
             del rel
-        fy0_flat = None
         if "mz" in want:
-            if version != "52" and t.gamma_s.any():  # (4.E74) needs Fy0 at zero camber
-                fy0_flat = lateral_pure(base, t, P, version, camber=False,
-                                        direction=fy_direction, fade=fade, cap_e=limits).fy0
-            else:  # (equal to Fy0 at zero camber, to the last bit)
-                fy0_flat = lat.fy0
-        del base
+            fy0_flat = run(lambda P, c, t, base_y, lat: _flat_lateral_force(
+                base_y, lat, c, t, P, version, alpha_star, limits), base_y, lat)
+        del base_y
 
     if "fx" in want:
-        fx = longitudinal_weight(c.kappa, t, P, cap_e=limits).gxa
-        fx *= fx0
+        fx = run(lambda P, c, t, lon: _longitudinal_force(lon, c, t, P, limits), lon)
         put("fx", fx)
-    del fx0
     if "fy" in want:
-        wy = lateral_weight(c.kappa, c.fz, lat.muy, t, P, fade=fade,
-                            zeta2=None if ts is None else ts.zeta2, cap_e=limits,
-                            slope="slope" in want)
-        fy = wy.gyk * lat.fy0
-        fy += wy.svyk  # (4.E58)
+        wy = run(lambda P, c, t, lat, ts: lateral_weight(
+            c.kappa, c.fz, lat.muy, t, P, fade=c.fade, zeta2=None if ts is None else ts.zeta2,
+            cap_e=limits, slope="slope" in want), lat, ts)
+        fy = run(lambda P, c, t, lat, wy: _lateral_force(lat, wy), lat, wy)
         put("fy", fy)
         if "slope" in want:
-            put("kya_inst", _instantaneous_stiffness(lat, wy, c, t, alpha_star, limits))
+            put("kya_inst", run(lambda P, c, t, lat, wy: _instantaneous_stiffness(
+                lat, wy, c, t, alpha_star, limits), lat, wy))
 
     if "mz" in want:
-        fz_m = c.fz_floor
-        if limits and fz_m is not c.fz and loaded is not None:
-            fz_m = fz_m * loaded
-        spin = None
-        if ts is not None:
-            spin = residual_spin(ts, fz_m, t.dfz, c.gamma, c.phit, lat.muy, wy.gyk, P)
-        af = aligning_factors(fz_m, c.gamma, t, lat, P, cap_e=limits, ts=ts, spin=spin)
-        del spin
-        # cos(alpha') = Vcx / (Vc + eps), Vc = |Vcx| sqrt(1 + tan^2 alpha) (4.E6)-(4.E6a)
-        cos_alpha_prime = c.speed * t.sec_alpha
-        cos_alpha_prime += 1e-6
-        np.divide(c.vx, cos_alpha_prime, out=cos_alpha_prime)
-        fy_arm = fy - wy.svyk if version == "52" else wy.gyk * fy0_flat  # (4.E74)
-        am = aligning_moment(af, c.kappa, kxk, fx, fy, fy_arm, c.gamma, t.dfz,
-                             cos_alpha_prime, P, fade=fade)
+        am = run(lambda P, c, t, *parts: _aligning(c, t, P, version, limits, *parts),
+                 lon, lat, wy, ts, fx, fy, fy0_flat)
         put("mz", am.mz)
         put("trail", am.trail)
         put("mzr", am.mzr)
-        del am, af, fy_arm, cos_alpha_prime
-    if "lateral" in want:
-        del lat, fy0_flat
-    if "fy" in want:
-        del wy
-    del kxk
+        del am
+    del lon, lat, wy, fy0_flat, ts
 
     if "mx" in want:
-        put("mx", overturning_moment(c.fz, fy, c.gamma, t, P))
+        put("mx", run(lambda P, c, t, fy: overturning_moment(c.fz, fy, c.gamma, t, P), fy))
     if "my" in want:
-        put("my", rolling_resistance(c.fz_free, fx, c.kappa_free, c.vx, c.speed, c.direction,
-                                     t.gamma2, c.p, P, version))
+        put("my", run(lambda P, c, t, fx: rolling_resistance(
+            c.fz_free, fx, c.kappa_free, c.vx, c.speed, c.direction, t.gamma2, c.p, P,
+            version), fx))
     if "radius" in want:
-        if version == "62":
-            lr = loaded_radius_62(c.fz_free, c.fz, c.gamma, fx, fy, rr.omega, rr.romega,
-                                  t.dpi, P)
-        else:
-            lr = loaded_radius_61(c.fz_floor, fx, fy, rr.omega, rr.romega, t.dpi, P)
+        lr = run(lambda P, c, t, fx, fy, rr: _loaded_radius(c, t, P, version, fx, fy, rr),
+                 fx, fy, rr)
         put("rho", lr.rho)
         put("rl", lr.rl)
         put("cz", lr.cz)
         diagnostics["rl_converged"] = lr.converged
     return out, diagnostics
+
+
+def _loaded(c: Conditions) -> np.ndarray | None:
+    """Mask of the loaded points (MFeval: zero friction coefficients at zero load);
+    None when every point is loaded."""
+    loaded = c.fz != 0.0
+    return loaded if not loaded.all() else None
+
+
+def _flat_lateral_force(base: LateralBase, lat: LateralPure, c: Conditions, t: Terms,
+                        P: SimpleNamespace, version: str, alpha_star: bool,
+                        limits: bool) -> np.ndarray:
+    """Fy0 at zero camber, for the aligning moment (4.E74)."""
+    if version != "52" and t.gamma_s.any():
+        return lateral_pure(base, t, P, version, camber=False,
+                            direction=c.direction if alpha_star else None, fade=c.fade,
+                            cap_e=limits).fy0
+    return lat.fy0  # (equal to Fy0 at zero camber, to the last bit)
+
+
+def _longitudinal_force(lon: LongitudinalPure, c: Conditions, t: Terms, P: SimpleNamespace,
+                        limits: bool) -> np.ndarray:
+    """Combined-slip Fx = G_xa Fx0 [N] (4.E50)."""
+    fx = longitudinal_weight(c.kappa, t, P, cap_e=limits).gxa
+    fx *= lon.fx0
+    return fx
+
+
+def _lateral_force(lat: LateralPure, wy: LateralWeight) -> np.ndarray:
+    """Combined-slip Fy = G_yk Fy0 + S_Vyk [N] (4.E58)."""
+    fy = wy.gyk * lat.fy0
+    fy += wy.svyk
+    return fy
+
+
+def _aligning(c: Conditions, t: Terms, P: SimpleNamespace, version: str, limits: bool,
+              lon: LongitudinalPure, lat: LateralPure, wy: LateralWeight,
+              ts: TurnSlip | None, fx: np.ndarray, fy: np.ndarray,
+              fy0_flat: np.ndarray) -> AligningMoment:
+    """The combined-slip aligning moment, trail and residual torque."""
+    fz_m = c.fz_floor
+    loaded = _loaded(c)
+    if limits and fz_m is not c.fz and loaded is not None:
+        fz_m = fz_m * loaded
+    spin = None
+    if ts is not None:
+        spin = residual_spin(ts, fz_m, t.dfz, c.gamma, c.phit, lat.muy, wy.gyk, P)
+    af = aligning_factors(fz_m, c.gamma, t, lat, P, cap_e=limits, ts=ts, spin=spin)
+    # cos(alpha') = Vcx / (Vc + eps), Vc = |Vcx| sqrt(1 + tan^2 alpha) (4.E6)-(4.E6a)
+    cos_alpha_prime = c.speed * t.sec_alpha
+    cos_alpha_prime += 1e-6
+    np.divide(c.vx, cos_alpha_prime, out=cos_alpha_prime)
+    fy_arm = fy - wy.svyk if version == "52" else wy.gyk * fy0_flat  # (4.E74)
+    return aligning_moment(af, c.kappa, lon.kxk, fx, fy, fy_arm, c.gamma, t.dfz,
+                           cos_alpha_prime, P, fade=c.fade)
+
+
+def _loaded_radius(c: Conditions, t: Terms, P: SimpleNamespace, version: str,
+                   fx: np.ndarray, fy: np.ndarray, rr: RollingRadius) -> LoadedRadius:
+    """Loaded radius, deflection and vertical stiffness (MF 6.2 or MF 5.2/6.1)."""
+    if version == "62":
+        return loaded_radius_62(c.fz_free, c.fz, c.gamma, fx, fy, rr.omega, rr.romega, t.dpi,
+                                P)
+    return loaded_radius_61(c.fz_floor, fx, fy, rr.omega, rr.romega, t.dpi, P)
 
 
 def _instantaneous_stiffness(lat: LateralPure, wy: LateralWeight, c: Conditions, t: Terms,

@@ -303,6 +303,54 @@ class MagicFormula:
             P = SimpleNamespace(**{**vars(P), **arrays})
         return self._evaluate(inputs, P, arrays, outputs, options)
 
+    def evaluate_sets(self, inputs: TyreInputs, params: ParameterSet,
+                      varied: Mapping[str, np.ndarray],
+                      outputs: Sequence[str] | None = None, **options: Any) -> TyreOutputs:
+        """Several parameter sets at the same operating points, in one call: ``varied``
+        gives for some parameters one value per set (1-D arrays of equal length ``k``,
+        the others from ``params``). Outputs have ``k`` x ``len(inputs)`` points, set
+        after set, equal to the last bit to :meth:`evaluate_varied` on the inputs
+        repeated ``k`` times; the parts of the evaluation that read none of the varied
+        parameters are evaluated once (a finite-difference Jacobian of the aligning
+        moment recomputes only the aligning moment). Only :meth:`per_point_parameters`
+        may vary."""
+        n = len(inputs)
+        counts = {np.shape(v) for v in varied.values()}
+        if len(counts) > 1 or any(len(c) != 1 for c in counts):
+            raise InputError("the varied parameters need 1-D arrays of one length (sets)")
+        sets = counts.pop()[0] if counts else 1
+        if sets == 1 or n == 0:
+            return self.evaluate_varied(inputs.take(np.tile(np.arange(n), sets)), params,
+                                        {k: np.repeat(v, n) for k, v in varied.items()},
+                                        outputs, **options)
+        repeated = {}
+        for key, values in varied.items():
+            name = self.spec[key].name
+            if name not in _per_point(self):
+                raise InputError(f"{self.name}: parameter {name} cannot vary per point",
+                                 hint="operating conditions and limits are one per call")
+            repeated[name] = np.repeat(np.asarray(values, dtype=np.float64), n)
+            repeated[name].flags.writeable = False
+        opts = resolve_options(self, options)
+        names = OUTPUTS if outputs is None else _selection(
+            (outputs,) if isinstance(outputs, str) else tuple(outputs))
+        base = coefficients(params, self.spec)
+        P = SimpleNamespace(**{**vars(base), **repeated})
+        prepared = _prepare_once(inputs, base, bool(opts["limits"]), bool(opts["alpha_star"]))
+        out, diag = evaluate_arrays(
+            inputs.fz, inputs.kappa, inputs.alpha, inputs.gamma, inputs.phit, inputs.vx,
+            inputs.p, inputs.omega, P, self.version, turn_slip_on=bool(opts["turn_slip"]),
+            alpha_star=bool(opts["alpha_star"]), limits=bool(opts["limits"]),
+            outputs=None if outputs is None else frozenset(names), prepared=prepared,
+            sets=sets, base=base)
+
+        def all_sets(values: np.ndarray) -> np.ndarray:
+            return np.tile(values, sets) if values.shape[0] == n else values
+
+        diag = {"clipped": {k: all_sets(v) for k, v in diag["clipped"].items()},
+                **{k: all_sets(v) for k, v in diag.items() if k != "clipped"}}
+        return TyreOutputs({name: all_sets(out[name]) for name in names}, diag)
+
     def _evaluate(self, inputs: TyreInputs, P: SimpleNamespace,
                   varied: dict[str, np.ndarray], outputs: Sequence[str] | None,
                   options: dict[str, Any]) -> TyreOutputs:
