@@ -2,7 +2,11 @@
 TTC-like rig file (import, conditioning, every stage) in at most 30 s; a Gim fit in at
 most 5 s; a Guo–Xu fit in at most 60 s. Prints the per-stage time split.
 
-Run: ``python benchmarks/bench_fit.py``
+Issue 10: the MF 6.1 fit of the bundled sample file (4 658 samples, transient) in at most
+8 s, and of a cornering + drive/brake round of about 16 000 samples (the rude round of
+``tests/helpers/rude_round.py``: two files, load and pressure drift) in at most 15 s.
+
+Run: ``python benchmarks/bench_fit.py`` (``--rounds``: only the issue-10 rows)
 """
 
 from __future__ import annotations
@@ -34,6 +38,44 @@ def _rig_file(model: str, rate: float, folder: Path) -> Path:
     return path
 
 
+def _timed_fit(name: str, paths: list[Path], target_seconds: float) -> list[dict]:
+    """Rows of one ``fit_files``-like run (read, condition, fit every stage) of ``paths``
+    with the MF 6.1 default plan and the MF 6.1 default start."""
+    from tyrefit.fit.session import fit_measurements
+
+    model = tyrefit.models.get("mf61")
+    t0 = time.perf_counter()
+    measurements = [read_measurements(p) for p in paths]
+    run = fit_measurements(measurements, model, default_plan(model.name))
+    seconds = time.perf_counter() - t0
+    n = sum(len(m.data) for m in measurements)
+    result = run.result
+    rows = [row(f"{name} ({'ok' if result.success else 'FAILED'})", n, seconds,
+                "samples/s", n / target_seconds,
+                note=f"{seconds:.1f} s (target {target_seconds:g} s); "
+                f"{result.provenance['dynamics']}")]
+    for stage in result.stages:
+        nrmse = ", ".join(f"{m.channel} {m.nrmse_pct:.2f} %" for m in stage.metrics)
+        rows.append(row(f"  {stage.name} (last pass)", n, stage.seconds, "samples/s",
+                        note=f"{stage.status}; {nrmse}"))
+    return rows
+
+
+def round_rows(quick: bool = False) -> list[dict]:
+    """The bundled sample file and the rude cornering + drive/brake round (issue 10)."""
+    from tests.helpers.rude_round import rude_round
+    from tyrefit.resources import data_dir
+
+    rows = _timed_fit("fit mf61 bundled sample_round_fsae.dat",
+                      [data_dir() / "measurements" / "sample_round_fsae.dat"], 8.0)
+    if not quick:
+        with tempfile.TemporaryDirectory() as tmp:
+            files = rude_round(Path(tmp))
+            rows += _timed_fit("fit mf61 rude round (2 files)",
+                               [files.cornering, files.drive_brake], 15.0)
+    return rows
+
+
 def run(quick: bool = False) -> list[dict]:
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -62,4 +104,7 @@ def run(quick: bool = False) -> list[dict]:
 
 
 if __name__ == "__main__":
-    print_table(run(quick="--quick" in sys.argv))
+    if "--rounds" in sys.argv:
+        print_table(round_rows(quick="--quick" in sys.argv))
+    else:
+        print_table(run(quick="--quick" in sys.argv) + round_rows(quick="--quick" in sys.argv))

@@ -8,9 +8,11 @@ turn slip, MF 5.2 and MF 6.2 (secant loaded radius) at 10^5 points.
 
 Per-call overhead (issue 14): one evaluation of 100 points, pure Fy (``outputs=("fy",)``)
 and all outputs, with a new parameter set per call as a fit makes them (targets 50 us and
-150 us); and a finite-difference Jacobian of 30 columns on 300 points, as 31 calls and as
-one :meth:`~tyrefit.models.mf.model.MagicFormula.evaluate_varied` call on the points
-repeated 31 times.
+150 us); and a finite-difference Jacobian of 30 aligning-moment columns on 300 points:
+31 calls, one :meth:`~tyrefit.models.mf.model.MagicFormula.evaluate_varied` call on the
+points repeated 31 times, and one
+:meth:`~tyrefit.models.mf.model.MagicFormula.evaluate_sets` call (which evaluates the
+forces once: the varied coefficients touch only the aligning moment).
 
 Run ``python -m benchmarks.bench_mf`` from the project root (``--quick``: up to 10^5;
 ``--overhead``: only the per-call rows).
@@ -87,9 +89,13 @@ def overhead_rows(quick: bool = False) -> list[dict]:
     rows.append(_per_call_row(f"MF 6.1 Mz Jacobian {len(names)} columns x 300, calls",
                               lambda: [model.evaluate(points, s, outputs=("mz",))
                                        for s in [params, *steps]], 1, None, quick))
-    rows.append(_per_call_row(f"MF 6.1 Mz Jacobian {len(names)} columns x 300, one call",
+    rows.append(_per_call_row(f"MF 6.1 Mz Jacobian {len(names)} columns x 300, varied",
                               lambda: model.evaluate_varied(tiled, params, varied,
                                                             outputs=("mz",)), 1, None, quick))
+    per_set = {name: values[::300] for name, values in varied.items()}
+    rows.append(_per_call_row(f"MF 6.1 Mz Jacobian {len(names)} columns x 300, sets",
+                              lambda: model.evaluate_sets(points, params, per_set,
+                                                          outputs=("mz",)), 1, None, quick))
     return rows
 
 

@@ -119,3 +119,35 @@ def test_penalty_columns():
         np.testing.assert_allclose(np.delete(jac[-2:], column, axis=1), 0.0)
         reference = _differences(problem, lm)
         np.testing.assert_allclose(jac[-2:], reference[-2:], atol=1e-6)
+
+
+def test_ordered_pair_columns_move_the_partner():
+    """A fraction variable (an ordered pair, ``low = lo + f (high - lo)``) moves its
+    expression parameter; the partner's column moves it too."""
+    tyre = tyrefit.load("mf61")
+    stage = _stage("fy0").with_changes(vary=("PDY1", "PEY1", "PKY1"))
+    problem = StageProblem(tyre.model, tyre.params, _rows(tyre), stage)
+    lm = lmfit.Parameters()
+    lm.add("PDY1", value=tyre.params["PDY1"])
+    lm.add("PKY1", value=tyre.params["PKY1"])
+    lo = -2.0
+    fraction = (tyre.params["PEY1"] - lo) / (tyre.params["PDY1"] - lo)
+    lm.add("order__PEY1", value=fraction, min=0.0, max=1.0)
+    lm.add("PEY1", expr=f"{lo!r} + order__PEY1 * (PDY1 - {lo!r})")
+    lm.update_constraints()
+    jac = problem.jacobian(lm)
+    names = [n for n, p in lm.items() if not p.expr]
+    assert jac.shape[1] == len(names) == 3
+    x = np.array([lm[n].value for n in names])
+    steps = forward_steps(x, np.array([lm[n].min for n in names]),
+                          np.array([lm[n].max for n in names]))
+    base = problem.residual(lm)
+    for j, name in enumerate(names):
+        moved = lm.copy()
+        moved[name].set(value=lm[name].value + steps[j])
+        moved.update_constraints()
+        reference = (problem.residual(moved) - base) / steps[j]
+        scale = np.abs(reference).max()
+        assert scale > 0.0
+        np.testing.assert_allclose(jac[:, j] / scale, reference / scale, atol=1e-6,
+                                   err_msg=name)

@@ -14,7 +14,6 @@ stay few, which keeps a block of points in the processor cache (see
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
 from functools import lru_cache
 from types import SimpleNamespace
 
@@ -107,31 +106,32 @@ class _Reader:
         return getattr(self._P, name)
 
 
-def _tiled(value: object, count: int) -> object:
-    """``value`` (an array, a tuple or dict of arrays, or a dataclass of arrays) with its
-    per-point arrays repeated ``count`` times; floats and None unchanged."""
-    if isinstance(value, np.ndarray):
-        return np.tile(value, count)
-    if isinstance(value, tuple):
-        return tuple(_tiled(v, count) for v in value)
-    if isinstance(value, dict):
-        return {k: _tiled(v, count) for k, v in value.items()}
-    if hasattr(value, "__dataclass_fields__"):
-        return replace(value, **{f: _tiled(getattr(value, f), count)
-                                 for f in value.__dataclass_fields__})
-    return value
-
-
 def _length(value: object) -> int | None:
     """The number of points of a part's result (None: a value for every point)."""
     if isinstance(value, np.ndarray):
         return value.shape[0]
+    if isinstance(value, _Repeated):
+        return value._points
     if isinstance(value, tuple | list):
         lengths = [n for n in map(_length, value) if n is not None]
         return lengths[0] if lengths else None
     if hasattr(value, "__dataclass_fields__"):
         return _length([getattr(value, f) for f in value.__dataclass_fields__])
     return None
+
+
+class _Repeated:
+    """A record (conditions, terms, a part's result) whose per-point arrays are repeated
+    once per parameter set when first read (:meth:`_Parts.repeat`)."""
+
+    def __init__(self, record: object, parts: _Parts):
+        self._record, self._parts = record, parts
+        self._points = parts.n * parts.sets
+
+    def __getattr__(self, name: str) -> object:
+        value = self._parts.repeat(getattr(self._record, name))
+        setattr(self, name, value)
+        return value
 
 
 class _Parts:
@@ -141,14 +141,34 @@ class _Parts:
     per-point arrays of ``sets`` x n values (set after set) and the conditions ``c``,
     ``t`` are of the n points: a part whose inputs are of the n points and that reads
     no varied coefficient runs once on the n points (its value is the same for every
-    set); the others run on the points repeated once per set.
+    set); the others run on the points repeated once per set (each array repeated once,
+    when first read, so that arrays that are one keep being one).
     """
 
     def __init__(self, P: SimpleNamespace, c: Conditions, t: Terms, sets: int,
                  varied: frozenset[str], base: SimpleNamespace | None):
         self.P, self.c, self.t, self.sets, self.varied, self.base = P, c, t, sets, varied, base
         self.n = c.fz.shape[0]
-        self._repeated: tuple[Conditions, Terms] | None = None
+        self._copies: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._repeated: tuple[_Repeated, _Repeated] | None = None
+
+    def repeat(self, value: object) -> object:
+        """``value`` of the n points for every set (arrays, dicts and tuples of them,
+        records); other values unchanged."""
+        if isinstance(value, np.ndarray):
+            if value.shape[0] != self.n:
+                return value
+            hit = self._copies.get(id(value))
+            if hit is None or hit[0] is not value:
+                hit = self._copies[id(value)] = (value, np.tile(value, self.sets))
+            return hit[1]
+        if isinstance(value, dict):
+            return {k: self.repeat(v) for k, v in value.items()}
+        if isinstance(value, tuple):
+            return tuple(self.repeat(v) for v in value)
+        if hasattr(value, "__dataclass_fields__"):
+            return _Repeated(value, self)
+        return value
 
     def run(self, fn: Callable[..., object], *deps: object) -> object:
         if self.sets == 1:
@@ -159,9 +179,9 @@ class _Parts:
             if not reader.read & self.varied:
                 return value
         if self._repeated is None:
-            self._repeated = (_tiled(self.c, self.sets), _tiled(self.t, self.sets))
+            self._repeated = (_Repeated(self.c, self), _Repeated(self.t, self))
         c, t = self._repeated
-        deps = tuple(_tiled(d, self.sets) if _length(d) == self.n else d for d in deps)
+        deps = tuple(self.repeat(d) if _length(d) == self.n else d for d in deps)
         return fn(self.P, c, t, *deps)
 
 
