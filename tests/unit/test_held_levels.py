@@ -26,12 +26,13 @@ DEG = math.pi / 180.0
 
 
 def held_channel(levels, *, rate=50.0, hold=24.0, drift=0.03, slip_dip=0.0, noise=0.01,
-                 ripple=0.02, ramp_time=1.5, gaps=0, spring_ramp=None, seed=0):
+                 ripple=0.02, ramp_time=1.5, gaps=0, spring_ramp=None, wander=None, seed=0):
     """A channel holding ``levels`` in turn for ``hold`` s each, with ramps of
-    ``ramp_time`` s between them; inside a hold: a slow drift of ±``drift`` (relative), a
-    dip of ``slip_dip`` (relative) at the peaks of slip sweeps of 6 s period, noise and an
-    8 Hz ripple (relative), ``gaps`` stretches of 5-60 missing rows, and optionally a
-    spring-rate ramp (lo, hi, seconds) first. Returns (values, time step, true level of
+    ``ramp_time`` s between them; inside a hold: a drift of ±``drift`` (relative; a
+    sinusoid of period ``wander`` s, by default ``hold``), a dip of ``slip_dip``
+    (relative) at the peaks of slip sweeps of 6 s period, noise and an 8 Hz ripple
+    (relative), ``gaps`` stretches of 5-60 missing rows, and optionally a spring-rate ramp
+    (lo, hi, seconds) first. Returns (values, time step, true level of
     each row or NaN on ramps)."""
     rng = np.random.default_rng(seed)
     dt = 1.0 / rate
@@ -48,8 +49,8 @@ def held_channel(levels, *, rate=50.0, hold=24.0, drift=0.03, slip_dip=0.0, nois
             truth.append(np.full(int(ramp_time * rate), np.nan))
         t = np.arange(int(hold * rate)) * dt
         slip = np.sin(2 * np.pi * t / 6.0)
-        wander = np.sin(2 * np.pi * t / hold + rng.uniform(0, 2 * np.pi))
-        parts.append(level * (1 + drift * wander - slip_dip * slip**2))
+        drifting = np.sin(2 * np.pi * t / (wander or hold) + rng.uniform(0, 2 * np.pi))
+        parts.append(level * (1 + drift * drifting - slip_dip * slip**2))
         truth.append(np.full(t.size, float(level)))
         previous = level
     x, truth = np.concatenate(parts), np.concatenate(truth)
@@ -100,6 +101,49 @@ def test_one_310_n_level_dipping_at_high_slip_is_one_level():
     levels, index = detect_levels(x, dt, channel="fz")
     assert len(levels) == 1 and levels.values[0] == pytest.approx(287.0, rel=0.04)
     assert np.mean(index == 0) > 0.99
+
+
+@pytest.mark.parametrize(("wander", "slip_dip"), [(3.0, 0.0), (5.3, 0.0), (8.0, 0.0),
+                                                  (5.3, 0.04)])
+def test_a_load_oscillating_around_its_set_point_is_one_level(wander, slip_dip):
+    """0.5/1.0/1.5 Fz0 held for one 14 s sweep each, twice, wandering ±3 % in a sinusoid
+    of 3-8 s period (and sagging at high slip): a sinusoid dwells at its extremes, so
+    each load shows two peaks; they are one set point, not two."""
+    loads = [3376.0, 6752.0, 10128.0] * 2
+    x, dt, truth = held_channel(loads, rate=100.0, hold=14.0, wander=wander,
+                                slip_dip=slip_dip, ramp_time=0.3, seed=8)
+    levels, index = detect_levels(x, dt, channel="fz")
+    np.testing.assert_allclose(levels.values, np.array(loads[:3]) * (1 - slip_dip / 2),
+                               rtol=0.02)
+    assert _runs(index) == [0, 1, 2, 0, 1, 2]
+    held = np.isfinite(truth)
+    assert np.mean(index[held] >= 0) > 0.97
+    assigned = held & (index >= 0)
+    assert np.array_equal(np.array(loads[:3])[index[assigned]], truth[assigned])
+
+
+def test_neighbouring_oscillating_loads_stay_apart():
+    """6000 and 6752 N, each oscillating ±3 % (5 s period) for one 12 s sweep at a time:
+    the channel swings between the two peaks of each load, but moves between the loads
+    only once per change of condition: two levels."""
+    x, dt, truth = held_channel([6000.0, 6752.0] * 3, rate=100.0, hold=12.0, wander=5.0,
+                                seed=9)
+    levels, index = detect_levels(x, dt, channel="fz")
+    np.testing.assert_allclose(levels.values, [6000, 6752], rtol=0.01)
+    assert _runs(index) == [0, 1, 0, 1, 0, 1]
+    held = np.isfinite(truth) & (index >= 0)
+    assert np.array_equal(index[held], (truth[held] > 6400).astype(int))
+    assert np.mean(index[np.isfinite(truth)] >= 0) > 0.97
+
+
+def test_short_alternating_holds_of_two_steady_loads_stay_apart():
+    """Two loads 300 N apart held alternately for 6 s each (steady, slow drift): not an
+    oscillation, two levels."""
+    x, dt, _ = held_channel([2000.0, 2300.0] * 4, rate=100.0, hold=6.0, drift=0.01,
+                            seed=10)
+    levels, index = detect_levels(x, dt, channel="fz")
+    np.testing.assert_allclose(levels.values, [2000, 2300], rtol=0.02)
+    assert _runs(index) == [0, 1] * 4
 
 
 def _pressure(shape: str) -> tuple[np.ndarray, float]:

@@ -26,8 +26,13 @@ from the next by values it only passes through. For one channel:
    (the values a slow set-point ramp passes through hold a few per cent of a level's
    time; a drift fills its range far more evenly), and pieces holding less than
    ``min_hold_time`` are not levels;
-4. each level's value is the median of its steady samples; levels whose values are
-   closer than ``tolerance`` are one;
+4. each level's value is the median of its steady samples; neighbouring levels whose
+   values are closer than ``tolerance`` are one, and so are two neighbours the channel
+   *swings* between (a set point the load control oscillates around: a sinusoid dwells
+   at its extremes, so its histogram has two peaks): it visits them alternately, two
+   visits in a row (one to each) lasting less than ``swing_time`` each, between visits
+   to the other. A programme holds a set point for a sweep or more and moves to the next
+   once per change of condition. The joined value is the mean of theirs;
 5. a sample inside a level's range of values belongs to it; a stretch outside every range
    belongs to the level it left if it comes back to it (or the record ends) without
    going further than ``tolerance`` beyond the range or past the middle of the gap to the
@@ -147,6 +152,7 @@ def detect_levels(
     smooth_time: float = 0.5,
     rate_time: float = 1.0,
     trend_time: float = 6.0,
+    swing_time: float = 5.0,
 ) -> tuple[ChannelLevels, np.ndarray]:
     """Find the held levels of ``values`` [SI] (sampled every ``dt`` s) and assign samples.
 
@@ -154,8 +160,9 @@ def detect_levels(
     ``min_hold_time`` [s]: the least time a level is held; ``smooth_time`` [s]: the
     smoothing window; a steady channel moves less than ``tolerance / 2`` in ``rate_time``
     [s] and does not keep moving one way at ``tolerance`` per ``trend_time`` [s] or
-    faster for half of ``trend_time``. Returns the levels and the level index of every
-    sample (-1: between levels).
+    faster for half of ``trend_time``; ``swing_time`` [s]: visits shorter than this that
+    alternate between two neighbouring levels are an oscillation of one set point.
+    Returns the levels and the level index of every sample (-1: between levels).
     """
     x = np.asarray(values, dtype=np.float64)
     n_smooth = window_samples(smooth_time, dt)
@@ -174,7 +181,8 @@ def detect_levels(
     lower, upper = _candidate_ranges(sample, tol, min_hold_time / (dt * stride))
     centres = np.array([np.median(sample[(sample >= a) & (sample <= b)])
                         for a, b in zip(lower, upper, strict=True)])
-    centres, lower, upper = _merge(centres, lower, upper, tol)
+    swings = _swinging(smooth[::stride], lower, upper, swing_time / (dt * stride))
+    centres, lower, upper = _merge(centres, lower, upper, tol, swings)
     lo, hi = _acceptance(lower, upper, tol)
     index = _assign(smooth, lower, upper, lo, hi, window_samples(min_hold_time, dt))
     counts = np.bincount(index[index >= 0], minlength=centres.size)
@@ -249,13 +257,39 @@ def _without_valleys(density: np.ndarray) -> np.ndarray:
     return density >= VALLEY_FRACTION * np.minimum(left, right)
 
 
-def _merge(centres: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Join levels whose values are closer than ``tol`` (one set point seen as two
-    pieces): the joined value is the mean of theirs, the range the union."""
+def _swinging(x: np.ndarray, lower: np.ndarray, upper: np.ndarray, max_visit: float
+              ) -> np.ndarray:
+    """Whether ``x`` swings between each pair of neighbouring level ranges [``lower``,
+    ``upper``]: visits (runs inside one range, the stretches outside every range left
+    out) alternate A, B, A, B with the two middle ones shorter than ``max_visit``
+    samples each (see the module doc, step 4)."""
+    swings = np.zeros(max(lower.size - 1, 0), dtype=bool)
+    if lower.size <= 1 or x.size == 0:
+        return swings
+    where = np.clip(np.searchsorted(lower, x, side="right") - 1, 0, lower.size - 1)
+    rows = np.flatnonzero((x >= lower[where]) & (x <= upper[where]))
+    label = where[rows]
+    starts, stops = run_bounds(label)
+    visited = label[starts]
+    short = rows[stops - 1] - rows[starts] < max_visit
+    middle = np.arange(1, visited.size - 2)
+    alternate = ((visited[middle - 1] == visited[middle + 1])
+                 & (visited[middle] == visited[middle + 2])
+                 & (np.abs(visited[middle] - visited[middle + 1]) == 1)
+                 & short[middle] & short[middle + 1])
+    pair = np.minimum(visited[middle], visited[middle + 1])[alternate]
+    swings[pair] = True
+    return swings
+
+
+def _merge(centres: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float,
+           swings: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Join neighbouring levels whose values are closer than ``tol`` (one set point seen
+    as two pieces) or that the channel swings between (``swings``, per neighbouring
+    pair): the joined value is the mean of theirs, the range the union."""
     if centres.size <= 1:
         return centres, lower, upper
-    group = np.r_[0, np.cumsum(np.diff(centres) >= tol)]
+    group = np.r_[0, np.cumsum((np.diff(centres) >= tol) & ~swings)]
     n = int(group[-1]) + 1
     sums = np.bincount(group, weights=centres, minlength=n)
     sizes = np.bincount(group, minlength=n)
