@@ -216,3 +216,14 @@ def test_parameter_sets_in_one_call_equal_the_points_repeated(name, options):
             assert _same(sets.diagnostics["clipped"][mask], value)
         part = model.evaluate_sets(inputs, params, varied, outputs=("mz", "fy"), **options)
         assert _same(part["mz"], sets["mz"]) and _same(part["fy"], sets["fy"])
+
+
+def test_parameter_sets_of_large_inputs(monkeypatch):
+    tyre = tyrefit.load("mf61")
+    inputs = _grid(tyre.params, n=200)
+    varied = {"QDZ1": tyre.params["QDZ1"] * np.array([1.0, 1.01])}
+    small = tyre.model.evaluate_sets(inputs, tyre.params, varied, outputs=("mz",))
+    monkeypatch.setattr(mf_model, "BLOCK", 64)  # (limit checks not kept above a block)
+    large = tyre.model.evaluate_sets(inputs, tyre.params, varied, outputs=("mz",))
+    np.testing.assert_array_equal(large["mz"], small["mz"])
+    assert not np.array_equal(small["mz"][:200], small["mz"][200:])

@@ -336,7 +336,8 @@ class MagicFormula:
             (outputs,) if isinstance(outputs, str) else tuple(outputs))
         base = coefficients(params, self.spec)
         P = SimpleNamespace(**{**vars(base), **repeated})
-        prepared = _prepare_once(inputs, base, bool(opts["limits"]), bool(opts["alpha_star"]))
+        prepared = (_prepare_once(inputs, base, bool(opts["limits"]), bool(opts["alpha_star"]))
+                    if n <= BLOCK else None)  # (only small inputs are kept)
         out, diag = evaluate_arrays(
             inputs.fz, inputs.kappa, inputs.alpha, inputs.gamma, inputs.phit, inputs.vx,
             inputs.p, inputs.omega, P, self.version, turn_slip_on=bool(opts["turn_slip"]),
