@@ -151,3 +151,24 @@ def test_ordered_pair_columns_move_the_partner():
         assert scale > 0.0
         np.testing.assert_allclose(jac[:, j] / scale, reference / scale, atol=1e-6,
                                    err_msg=name)
+
+
+def test_a_restart_reuses_the_last_jacobian():
+    tyre = tyrefit.load("mf61")
+    stage = _stage("fy0").with_changes(vary=("PCY1", "PDY1", "PKY1"))
+    start = tyre.params.with_values(PKY1=0.8 * tyre.params["PKY1"])
+    problem = StageProblem(tyre.model, start, _rows(tyre), stage)
+    computed = []
+    original = problem.jacobian
+
+    def counted(lm_params):
+        computed.append(tuple(p.value for p in lm_params.values()))
+        return original(lm_params)
+
+    problem.jacobian = counted
+    lm = lmfit.Parameters()
+    for name in stage.vary:
+        lm.add(name, value=start[name])
+    outcome = polish(problem, lm, stage)
+    assert outcome.success and len(computed) > 2
+    assert len(set(computed)) == len(computed)  # none computed twice at one point

@@ -109,6 +109,9 @@ def polish(problem: Residual, lm_params: lmfit.Parameters, stage: Stage) -> Solv
     budget = stage.max_nfev or 200 * (len(lm_params) + 1)
     chunk = max(budget // 10, 50 * (len(lm_params) + 1), 2)
     start_cost = float(np.sum(problem.residual(lm_params) ** 2))
+    # the Jacobian at the end of a run (scipy computes it after the last accepted step)
+    # is the first one of the restart from there
+    last: dict[tuple[float, ...], np.ndarray] = {}
 
     def run(params: lmfit.Parameters, limit: int) -> SolveOutcome:
         if not getattr(problem, "has_jacobian", False):
@@ -122,7 +125,11 @@ def polish(problem: Residual, lm_params: lmfit.Parameters, stage: Stage) -> Solv
 
         def jacobian(lm_params: lmfit.Parameters) -> np.ndarray:
             calls[0] += 1
-            return problem.jacobian(lm_params)
+            x = tuple(p.value for p in lm_params.values() if p.vary and not p.expr)
+            if x not in last:
+                last.clear()
+                last[x] = problem.jacobian(lm_params)
+            return last[x].copy()  # (scipy scales it in place for robust losses)
 
         outcome = SolveOutcome.of(lmfit.minimize(
             problem.residual, params, method="least_squares", jac=jacobian,
