@@ -18,8 +18,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+# isort: off
+from benchmarks.common import print_table, row  # (first: one BLAS thread, before numpy)
 import tyrefit
-from benchmarks.common import print_table, row
+# isort: on
 from tyrefit.fit import default_plan
 from tyrefit.fit.session import load_fit_data, run_fit
 from tyrefit.io.measurements import read_measurements, write_measurements

@@ -23,13 +23,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import numpy as np
-
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.common import best_time, print_table, row
+# isort: off
+from benchmarks.common import best_time, print_table, row  # (first: one BLAS thread)
+import numpy as np
 from tyrefit import load
+# isort: on
 from tyrefit.core import as_inputs
 
 TARGET = 3.5e6
