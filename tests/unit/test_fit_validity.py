@@ -101,14 +101,19 @@ def test_penalty_grows_with_the_violation_and_is_scaled_to_the_fit_error():
     assert float(r @ r) == pytest.approx(0.25 * costs[1], rel=1e-9)
 
 
-def test_the_grid_spans_the_loads_the_cambers_and_the_nominal_slips():
-    """A factor that fails only at 1.3 x the largest load, at a camber of the data or at
-    a slip angle beyond the data (but within the checks' nominal 0.35 rad) is caught."""
-    # Ey rises with load: fails only above the data's largest load
-    dfz_hi = (1.25 * 7000.0 - MF.params["FNOMIN"]) / MF.params["FNOMIN"]
-    pey2 = (1.0 - MF.params["PEY1"]) / dfz_hi
-    heavy = MF.params.with_values(PEY2=pey2, PEY3=0.0, PEY4=0.0, PEY5=0.0)
-    assert _penalty("fy0", heavy).max() > 0.0
+def test_the_grid_spans_the_data_and_the_nominal_condition():
+    """A factor that fails at a load, camber or slip of the data, or at the nominal
+    condition within the checks' nominal slips (0.35 rad), is caught; one that fails
+    only beyond the data's largest load (where ``tyrefit check`` only warns) is left to
+    the data."""
+    def ey_fails_above(load: float):
+        dfz = (load - MF.params["FNOMIN"]) / MF.params["FNOMIN"]
+        return MF.params.with_values(PEY2=(1.0 - MF.params["PEY1"]) / dfz, PEY3=0.0,
+                                     PEY4=0.0, PEY5=0.0)
+
+    # Ey rises with load: failing within the data's loads is caught, beyond them it is not
+    assert _penalty("fy0", ey_fails_above(0.95 * 7000.0)).max() > 0.0
+    assert _penalty("fy0", ey_fails_above(1.25 * 7000.0)).max() == 0.0
     # Bt negative only at the data's camber
     cambered = _rows(gammas=(0.0, math.radians(4.0)))
     lean = MF.params.with_values(QBZ4=-200.0, QBZ5=0.0)

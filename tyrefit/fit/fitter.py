@@ -20,6 +20,7 @@ from typing import Any
 
 import lmfit
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from tyrefit import __version__
 from tyrefit.core import TyreModel
@@ -52,6 +53,8 @@ from tyrefit.fit.validity import CONTINUATION, check_fitted, stage_penalty
 from tyrefit.params import ParameterSet
 
 DYNAMICS = ("auto", "steady", "transient")
+#: BLAS threads during a fit
+BLAS_THREADS = 1
 #: rounds of "reset what is not identified, refit the rest" per stage
 IDENTIFY_ROUNDS = 2
 #: relative increase of the stage cost above which parameters set aside only for their
@@ -95,6 +98,16 @@ def fit(
     """
     plan = for_model(model, plan)
     _check_plan(model, plan, start)
+    # one BLAS thread: the trust-region steps factor small Jacobians (hundreds x tens),
+    # where a second thread costs 15-40 ms per SVD instead of saving time
+    with threadpool_limits(limits=BLAS_THREADS, user_api="blas"):
+        return _fit(model, data, plan, start, seed=seed, dynamics=dynamics,
+                    progress=progress, provenance=provenance)
+
+
+def _fit(model: TyreModel, data: FitData, plan: FitPlan, start: ParameterSet, *, seed: int,
+         dynamics: str, progress: ProgressFn | None,
+         provenance: Mapping[str, Any] | None) -> FitResult:
     if dynamics not in DYNAMICS:
         raise ConfigError(f"dynamics must be one of {', '.join(DYNAMICS)}, not {dynamics!r}")
     dynamic = (dynamics == "transient" or (dynamics == "auto"
@@ -341,13 +354,12 @@ def _keep_valid(model: TyreModel, stage: Stage, rows, problem: StageProblem,
     :func:`~tyrefit.fit.validity.stage_penalty` at rising weights (from the start, or at
     full weight at once, they trap the optimiser far from the data). The problem keeps
     the full-weight penalty for later refits."""
-    if stage.transient or not _invalid(model, problem.values(outcome.params), stage.vary):
+    if (stage.transient or stage_penalty(model, stage.name, stage.channels, rows) is None
+            or not _invalid(model, problem.values(outcome.params), stage.vary)):
         return outcome
     for weight in CONTINUATION:
-        penalty = stage_penalty(model, stage.name, stage.channels, rows, weight=weight)
-        if penalty is None:
-            return outcome
-        problem.penalty = penalty
+        problem.penalty = stage_penalty(model, stage.name, stage.channels, rows,
+                                        weight=weight)
         outcome = minimise(problem, outcome.params, stage, rng)
     return outcome
 
@@ -379,15 +391,19 @@ def _bounds(lm_params: lmfit.Parameters, names: list[str]) -> dict[str, tuple[fl
 def _refit(problem: StageProblem, model: TyreModel, stage: Stage, seeded: ParameterSet,
            outcome: SolveOutcome, free: list[str], rng: np.random.Generator
            ) -> SolveOutcome | None:
-    """The stage refitted with only ``free`` varied (from ``outcome``'s values, the others
-    at their start values); None when nothing is left to vary."""
+    """The stage refitted with only ``free`` varied, the others at their start values;
+    None when nothing is left to vary. Two starts: the stage's start values (the fitted
+    values of the rest compensated for the ones set aside and may sit far off) and
+    ``outcome``'s values; the lower cost wins."""
     if not free:
         return None
+    clean = minimise(problem, _lm_parameters(model, stage, seeded, free), stage, rng)
     lm_params = _lm_parameters(model, stage, seeded, free)
     for name in free:
         if not lm_params[name].expr:
             lm_params[name].set(value=float(outcome.params[name].value))
-    return minimise(problem, lm_params, stage, rng)
+    warm = minimise(problem, lm_params, stage, rng)
+    return min((clean, warm), key=lambda o: (not o.success, o.cost))
 
 
 def _lm_parameters(model: TyreModel, stage: Stage, seeded: ParameterSet, free: list[str]

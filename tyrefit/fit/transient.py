@@ -30,13 +30,17 @@ GAP_STEPS = 1.5
 
 
 def relaxation_stage(model: TyreModel, plan: FitPlan) -> Stage | None:
-    """The stage that fits every ``relaxation`` parameter of the plan on the series."""
+    """The stage that fits every ``relaxation`` parameter of the plan on the series (with
+    the bounds the stages that list them give)."""
     names: list[str] = []
     requires: dict[str, list[str]] = {}
+    bounds: dict[str, tuple[float, float]] = {}
     for stage in plan.stages:
         for name in stage.relaxation:
             if name in model.spec and name not in names:
                 names.append(name)
+                if name in stage.bounds:
+                    bounds[name] = stage.bounds[name]
         for channel, listed in stage.requires.items():
             requires.setdefault(channel, []).extend(n for n in listed
                                                     if n in stage.relaxation)
@@ -45,7 +49,7 @@ def relaxation_stage(model: TyreModel, plan: FitPlan) -> Stage | None:
     return Stage(name="relaxation", title="relaxation terms from the time series",
                  channels=("fx", "fy"), vary=tuple(names), transient=True, optional=True,
                  select=Selector(classes=("alpha_sweep", "kappa_sweep", "step")),
-                 requires={c: tuple(v) for c, v in requires.items() if v})
+                 requires={c: tuple(v) for c, v in requires.items() if v}, bounds=bounds)
 
 
 def last_relaxation_stage(plan: FitPlan) -> int:

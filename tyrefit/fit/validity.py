@@ -6,12 +6,13 @@ the parameters returning penalty residuals, appended to the stage's residuals, t
 C > 0, D > 0, E <= 1 and the slip stiffnesses' signs (the conditions of
 :mod:`tyrefit.models.mf.checks`) on a small fixed grid around the stage's data:
 
-- loads 0.5 to 1.3 times the stage's load range (:data:`LOAD_MARGIN`), the cambers and
-  pressures of the data (and zero camber), and the nominal condition (FNOMIN, zero
-  camber, NOMPRES) where ``tyrefit check`` grades a failure as an error;
-- slips: zero, the data's largest |kappa| / |alpha| and the nominal-condition limits of
-  the checks (|kappa| <= 1, |alpha| <= 0.35 rad), both signs; a combined stage takes
-  every pair of slip ratio and slip angle.
+- the data's range: loads 0.5 to 1.0 times the stage's load range (:data:`LOAD_MARGIN`),
+  the cambers and pressures of the data (and zero camber), at slips zero and the data's
+  largest |kappa| / |alpha|, both signs;
+- the nominal condition (FNOMIN, zero camber, NOMPRES), where ``tyrefit check`` grades a
+  failure as an error, at those slips and the checks' nominal limits (|kappa| <= 1,
+  |alpha| <= 0.35 rad);
+- a combined stage takes every pair of slip ratio and slip angle.
 
 Each condition is tested with a small safety margin (:data:`CONDITIONS`), so that the
 little violation a penalised optimum keeps still passes the check. A violation ``v`` of a
@@ -39,8 +40,9 @@ from tyrefit.core import Finding, TyreModel, as_inputs
 from tyrefit.errors import ParameterError
 from tyrefit.params import ParameterSet
 
-#: the stage's load range is widened to [0.5 min, 1.3 max] for the penalty grid
-LOAD_MARGIN = (0.5, 1.3)
+#: the stage's load range is widened to [0.5 min, 1.0 max] for the penalty grid (the
+#: written file keeps FZMAX = 1.3 max, where ``tyrefit check`` only warns)
+LOAD_MARGIN = (0.5, 1.0)
 #: loads of the penalty grid
 LOAD_POINTS = 5
 #: smallest data slip extents of the penalty grid: |kappa| [-], |alpha| [rad]
@@ -152,26 +154,25 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
 
     spec = SPECS[version]
     limits = {"kappa": NOMINAL_KAPPA, "alpha": NOMINAL_ALPHA}
-    slip = {name: _slip_axis(rows, name, limits[name]) if name in slips else np.zeros(1)
-            for name in ("kappa", "alpha")}
-    kappa, alpha = (a.ravel() for a in np.meshgrid(slip["kappa"], slip["alpha"],
-                                                   indexing="ij"))
+    near = _slip_grid(rows, slips, None)       # the data's loads, cambers, pressures
+    far = _slip_grid(rows, slips, limits)      # the nominal condition (check: errors)
     conditions_grid = np.meshgrid(_loads(rows), _levels(rows, "gamma", SAME_CAMBER, (0.0,)),
                                   _levels(rows, "p", SAME_PRESSURE, ()), indexing="ij")
     held = [a.ravel() for a in conditions_grid]
     n_held = held[0].size
-    n_points = (n_held + 1) * kappa.size
+    n_points = n_held * near[0].size + far[0].size
     scale = weight * math.sqrt(len(rows) / n_points)
     sign = _cornering_sign(rows) if any(c.keep_sign for c in conditions) else -1.0
     names = [c.factor for c in conditions]
+    k = np.concatenate([np.tile(near[0], n_held), far[0]])
+    a = np.concatenate([np.tile(near[1], n_held), far[1]])
 
     def penalty(params: ParameterSet) -> np.ndarray:
         P = coefficients(params, spec)
-        fz = np.concatenate([np.repeat(held[0], kappa.size), np.full(kappa.size, P.FNOMIN)])
-        gamma = np.concatenate([np.repeat(held[1], kappa.size), np.zeros(kappa.size)])
         p_held = held[2] if np.all(np.isfinite(held[2])) else np.full(n_held, P.NOMPRES)
-        p = np.concatenate([np.repeat(p_held, kappa.size), np.full(kappa.size, P.NOMPRES)])
-        k, a = np.tile(kappa, n_held + 1), np.tile(alpha, n_held + 1)
+        fz = np.concatenate([np.repeat(held[0], near[0].size), np.full(far[0].size, P.FNOMIN)])
+        gamma = np.concatenate([np.repeat(held[1], near[0].size), np.zeros(far[0].size)])
+        p = np.concatenate([np.repeat(p_held, near[0].size), np.full(far[0].size, P.NOMPRES)])
         with np.errstate(all="ignore"):
             values = shape_factors(P, version, fz, k, a, gamma, p, names)
             out = np.concatenate([c.violation(np.asarray(values[c.factor], dtype=float)
@@ -182,15 +183,28 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
     return penalty
 
 
-def _slip_axis(rows: pd.DataFrame, name: str, limit: float) -> np.ndarray:
-    """Zero, and both signs of the data's largest |slip| and of the checks' nominal limit
-    (the combined weighting factors Bxa, Byk peak at zero of the other slip)."""
+def _slip_grid(rows: pd.DataFrame, slips: tuple[str, ...],
+               limits: dict[str, float] | None) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair of slip ratio and slip angle of the penalty grid (kappa, alpha): up to
+    the data's extent, and to the checks' nominal limits when ``limits`` are given."""
+    axes = {name: _slip_axis(rows, name, (limits or {}).get(name)) if name in slips
+            else np.zeros(1) for name in ("kappa", "alpha")}
+    kappa, alpha = np.meshgrid(axes["kappa"], axes["alpha"], indexing="ij")
+    return kappa.ravel(), alpha.ravel()
+
+
+def _slip_axis(rows: pd.DataFrame, name: str, limit: float | None) -> np.ndarray:
+    """Zero and both signs of the data's largest |slip| (the combined weighting factors
+    Bxa, Byk peak at zero of the other slip), and of the checks' nominal ``limit`` when
+    given."""
     extent = MIN_DATA_SLIP[name]
     if name in rows:
         x = np.abs(rows[name].to_numpy(dtype=float))
         x = x[np.isfinite(x)]
         if x.size:
             extent = max(extent, float(x.max()))
+    if limit is None:
+        return np.array([-extent, 0.0, extent])
     far = max(limit, extent)
     return np.array([-far, -extent, 0.0, extent, far])
 

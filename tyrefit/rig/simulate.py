@@ -5,8 +5,10 @@ The steps, all vectorised over the whole programme:
 1. the rig prepares the tyre for its surface (friction scale; drum correction for
    models without a contact length, :mod:`tyrefit.rig.drum`);
 2. the programme is expanded into set points on one time base
-   (:mod:`tyrefit.rig.schedule`) and checked against the machine limits and the tyre's
-   valid range (:mod:`tyrefit.rig.ranges`);
+   (:mod:`tyrefit.rig.schedule`), optionally made to drift (``drift``: a load that
+   wanders within a sweep, a pressure that rises as the tyre warms, as on a real rig)
+   and checked against the machine limits and the tyre's valid range
+   (:mod:`tyrefit.rig.ranges`);
 3. under spindle-height control the height of every step is set where the programme's
    load is reached at zero slip;
 4. the free-rolling calibration: the samples of the free-rolling steps are solved at
@@ -38,7 +40,7 @@ from __future__ import annotations
 
 import hashlib
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +77,8 @@ RIG_OUTPUTS = ("fx", "fy", "fz", "mx", "my", "mz", "rl", "re", "omega", "sigma_x
 CHUNK = 1 << 20
 
 Progress = Callable[[float, str], None]
+#: set-point drift: (sample times [s], set-point channels) -> channels to replace
+Drift = Callable[[np.ndarray, dict[str, np.ndarray]], Mapping[str, np.ndarray]]
 
 SLIP_DEFINITION = (
     "kappa = (omega*re - vx)/|vx| with re the effective rolling radius from the rig's "
@@ -149,6 +153,7 @@ def simulate(
     clip: bool = False,
     model_options: Mapping[str, Any] | None = None,
     ideal: bool = False,
+    drift: Drift | None = None,
 ) -> RigRun:
     """Run ``tyre`` on ``rig`` through ``programme`` (module docstring for the steps).
 
@@ -156,7 +161,10 @@ def simulate(
     overrides the rig's noise seed. ``progress(fraction, label)`` is called as the run
     advances. ``clip``: clip set points to the tyre's valid range instead of only
     warning. ``model_options``: evaluation options of the model. ``ideal``: perfect
-    sensors (the measurement chain off, sampling kept).
+    sensors (the measurement chain off, sampling kept). ``drift(t, channels)``: called
+    with the sample times [s] and the set-point channels (``fz gamma p vs``, SI; NaN
+    where a channel is not controlled), returns the channels to replace: the tyre then
+    runs at the drifted set points, and the measured channels show them.
     """
     mode = mode or programme.mode
     if mode not in MODES:
@@ -166,6 +174,10 @@ def simulate(
     contact = rig.prepare(tyre)
     nominal = nominal_values(tyre)
     schedule = build_schedule(programme, settings.sample_rate, nominal)
+    if drift is not None:
+        changed = {k: np.asarray(v, dtype=float)
+                   for k, v in drift(schedule.t, dict(schedule.channels)).items()}
+        schedule = replace(schedule, channels={**schedule.channels, **changed})
     check_limits(schedule, vars(rig.limits), rig.name)
     notes = list(contact.notes)
     notes += apply_valid_ranges(schedule, valid_ranges(tyre), clip)

@@ -89,7 +89,7 @@ mode = "steady"
 
 [conditions]
 vs = "40 km/h"
-p = "1.0 p0"
+p = "{p} Pa"
 fz = "{fz} N"
 gamma = "0, 3 deg"
 
@@ -152,12 +152,17 @@ def comparison_rig(model, rig: str) -> str:
     return rig if uses_curvature(model) else "flat_track"
 
 
-def held_out_errors(truth: Tyre, fitted: Tyre, rig: str = "flat_track") -> dict[str, float]:
+def held_out_errors(truth: Tyre, fitted: Tyre, rig: str = "flat_track",
+                    pressure: float | None = None) -> dict[str, float]:
     """NRMSE [% of peak] of fx, fy, mz at the held-out load (1.0 Fz0) and camber (3 deg):
     slip-angle sweeps at free rolling and a slip-ratio sweep, as ``rig`` measures the
-    true tyre (ideal sensors) against the fitted tyre on :func:`comparison_rig`."""
-    # absolute load: the fitted tyre's FNOMIN comes from the data and may differ
-    programme = parse_programme(HELD_OUT.format(fz=truth.neutral_inputs()["fz"]))
+    true tyre (ideal sensors) against the fitted tyre on :func:`comparison_rig`, both at
+    ``pressure`` [Pa] (default: the true tyre's nominal pressure)."""
+    # absolute load and pressure: the fitted tyre's FNOMIN and NOMPRES come from the data
+    # and may differ
+    neutral = truth.neutral_inputs()
+    p = pressure if pressure is not None else neutral.get("p", 2.2e5)
+    programme = parse_programme(HELD_OUT.format(fz=neutral["fz"], p=p))
     runs = [simulate(tyre, RIGS[where](), programme, ideal=True).data
             for tyre, where in ((truth, rig), (fitted, comparison_rig(fitted.model, rig)))]
     errors = {}
