@@ -273,3 +273,13 @@ def test_a_drifting_fsae_cornering_run_keeps_three_loads_through_condition():
     np.testing.assert_allclose(np.unique(sweeps["fz_level"]), [676, 893, 1118], rtol=0.05)
     kept = c.segments.loc[c.segments["kept"] & (c.segments["class"] == "alpha_sweep")]
     assert len(kept) == 6 and kept["n"].sum() > 0.95 * np.sum(np.isfinite(truth) & (local > 3))
+
+
+def test_short_holds_of_set_points_far_apart_are_never_joined_as_a_swing():
+    """A programme that alternates 2500 and 5000 N every 4 s (a sweep at each load in
+    turn) swings between them as an oscillation would, but set points that far apart
+    are two levels, whatever the rhythm."""
+    x, dt, _ = held_channel([2500.0, 5000.0] * 5, rate=100.0, hold=4.0, drift=0.01,
+                            ramp_time=0.5)
+    levels, _ = detect_levels(x, dt, channel="fz")
+    np.testing.assert_allclose(levels.values, [2500, 5000], rtol=0.02)

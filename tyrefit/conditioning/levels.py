@@ -31,8 +31,10 @@ from the next by values it only passes through. For one channel:
    *swings* between (a set point the load control oscillates around: a sinusoid dwells
    at its extremes, so its histogram has two peaks): it visits them alternately, two
    visits in a row (one to each) lasting less than ``swing_time`` each, between visits
-   to the other. A programme holds a set point for a sweep or more and moves to the next
-   once per change of condition. The joined value is the mean of theirs;
+   to the other, and their values differ by less than :data:`SWING_SPAN` of their mean (an
+   oscillation of ±5 %). A programme holds a set point for a sweep or more and moves to
+   the next once per change of condition, and its set points lie further apart. The
+   joined value is the mean of theirs;
 5. a sample inside a level's range of values belongs to it; a stretch outside every range
    belongs to the level it left if it comes back to it (or the record ends) without
    going further than ``tolerance`` beyond the range or past the middle of the gap to the
@@ -69,6 +71,9 @@ LEVEL_CHANNELS = tuple(DEFAULT_TOLERANCES)
 LEVEL_COLUMNS: dict[str, str] = {name: f"{name}_level" for name in LEVEL_CHANNELS}
 #: a level splits where its time density falls below this fraction of the lower peak
 VALLEY_FRACTION = 0.15
+#: two levels the channel swings between are one set point only when closer than this
+#: fraction of their mean (the dwell peaks of a wander of up to ±5 %)
+SWING_SPAN = 0.1
 #: the tolerance is at least this many noise standard deviations of the smoothed channel
 NOISE_FACTOR = 4.0
 _MAX_BINS = 200_000
@@ -289,7 +294,11 @@ def _merge(centres: np.ndarray, lower: np.ndarray, upper: np.ndarray, tol: float
     pair): the joined value is the mean of theirs, the range the union."""
     if centres.size <= 1:
         return centres, lower, upper
-    group = np.r_[0, np.cumsum((np.diff(centres) >= tol) & ~swings)]
+    gaps = np.diff(centres)
+    # a swing joins only neighbours as close as a load control wanders (the two dwell
+    # peaks of a ±SWING_SPAN/2 oscillation), never two set points of a programme
+    close = gaps <= SWING_SPAN * np.abs(0.5 * (centres[1:] + centres[:-1]))
+    group = np.r_[0, np.cumsum((gaps >= tol) & ~(swings & close))]
     n = int(group[-1]) + 1
     sums = np.bincount(group, weights=centres, minlength=n)
     sizes = np.bincount(group, minlength=n)
