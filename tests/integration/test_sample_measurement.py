@@ -89,7 +89,8 @@ def test_dynamics_detected_from_hysteresis_without_a_recorded_mode(tmp_path, pro
     told from steady ones by their hysteresis; the fast ramp to a sweep's start (which
     lags only through the lab's filter) does not count."""
     from tyrefit.conditioning import condition
-    from tyrefit.fit.session import HYSTERESIS_THRESHOLD, load_fit_data, sweep_hysteresis
+    from tyrefit.conditioning.dynamics import HYSTERESIS_THRESHOLD, sweep_hysteresis
+    from tyrefit.fit.session import load_fit_data
 
     path = tmp_path / "run.dat"
     made = CliRunner().invoke(cli, ["sweep", str(tyres_dir() / "mf61_fsae_defaults.tir"),

@@ -4,7 +4,6 @@ linearised propagation through a model."""
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -15,7 +14,6 @@ from tyrefit.report.uncertainty import (
     Covariance,
     curve_sigma,
     fit_covariances,
-    from_lmfit,
     from_stage_dict,
 )
 
@@ -55,16 +53,17 @@ def test_json_stage_rebuilds_the_covariance_from_stderr_and_correlations():
     assert from_stage_dict({"name": "x", "parameters": {"A": {"stderr": None}}}) is None
 
 
-def test_lmfit_covariance_and_later_stages_supersede_earlier_ones():
-    raw = SimpleNamespace(covar=np.array([[1.0, 0.1], [0.1, 4.0]]), var_names=["A", "B"])
-    assert from_lmfit("s", raw).names == ("A", "B")
-    assert from_lmfit("s", SimpleNamespace(covar=None, var_names=["A"])) is None
-    stages = [{"name": "first", "status": "fitted",
+def test_kept_covariance_and_later_stages_supersede_earlier_ones():
+    """A stage's kept covariance is used as it is (before its stderr table), and a later
+    stage's block replaces an earlier one for the parameters it fits again."""
+    kept = {"names": ["A", "B"], "matrix": [[1.0, 0.1], [0.1, 4.0]]}
+    stages = [{"name": "first", "status": "fitted", "covariance": kept,
                "parameters": {"A": {"stderr": 9.0}, "B": {"stderr": 9.0}}, "correlations": []},
               {"name": "skipped", "status": "skipped"},
               {"name": "second", "status": "fitted", "parameters": {"B": {"stderr": 0.5}},
                "correlations": []}]
-    blocks = fit_covariances(stages, {"first": raw})
+    assert from_stage_dict(stages[0]).names == ("A", "B")
+    blocks = fit_covariances(stages)
     assert [(b.stage, b.names) for b in blocks] == [("first", ("A",)), ("second", ("B",))]
     assert blocks[0].matrix[0, 0] == 1.0 and blocks[1].matrix[0, 0] == 0.25
 

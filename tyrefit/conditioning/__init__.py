@@ -15,8 +15,10 @@ The result, :class:`ConditionedData`, holds the conditioned rows (native frame p
 ``segment``, ``segment_class`` and the held level of each level channel,
 :data:`~tyrefit.conditioning.levels.LEVEL_COLUMNS`), the segment table with why each
 segment was kept or dropped, the levels found, and writers for both;
-:func:`~tyrefit.conditioning.nominals.suggest_nominals` reads nominal values from it.
-Which fit stages the data feed is for the fit plans' selectors to say
+:func:`~tyrefit.conditioning.nominals.suggest_nominals` reads nominal values from it,
+:func:`~tyrefit.conditioning.dynamics.detect_dynamics` whether the run is steady or
+transient, and :func:`~tyrefit.conditioning.binning.rebin` bins it again after a channel
+changed (:class:`~tyrefit.conditioning.binning.Binning`). Which fit stages the data feed is for the fit plans' selectors to say
 (:func:`tyrefit.fit.qualify.preview`).
 """
 

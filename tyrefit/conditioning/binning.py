@@ -17,6 +17,8 @@ carry ``n_avg``, the number of samples averaged, and the held-level columns
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pandas as pd
 
@@ -87,3 +89,20 @@ def bin_sweeps(
     out = pd.concat([binned, others], ignore_index=True)
     order = np.argsort(out["segment"].to_numpy(), kind="stable")
     return out.iloc[order].reset_index(drop=True)
+
+
+@dataclass(frozen=True)
+class Binning:
+    """How sweeps are binned: ``points_per_curve`` bins along slip, up and down passes
+    averaged (``average_passes``) or each on its own, sample step ``dt`` [s]."""
+
+    points_per_curve: int = 50
+    average_passes: bool = False
+    dt: float = 0.01
+
+
+def rebin(rows: pd.DataFrame, segments: pd.DataFrame, binning: Binning) -> pd.DataFrame:
+    """``rows`` (unbinned conditioned rows of ``segments``) binned as ``binning`` says:
+    the same binning again after a channel changed (de-lagged slips)."""
+    return bin_sweeps(rows, segments, points_per_curve=binning.points_per_curve,
+                      average_passes=binning.average_passes, dt=binning.dt)

@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from tyrefit.conditioning.binning import Binning, rebin
+from tyrefit.conditioning.dynamics import Dynamics
 from tyrefit.conventions import INPUT_CHANNELS
 from tyrefit.errors import FitError
 from tyrefit.fit.plan import Selector
@@ -42,7 +44,7 @@ class FitData:
     metadata: Mapping[str, Any] = field(default_factory=dict)
     series: pd.DataFrame | None = None
     segments: pd.DataFrame | None = None
-    binning: Mapping[str, Any] = field(default_factory=dict)
+    binning: Binning | None = None
 
     def __post_init__(self) -> None:
         missing = [c for c in ("segment", "segment_class") if c not in self.frame]
@@ -54,33 +56,30 @@ class FitData:
 
     @classmethod
     def from_conditioned(cls, conditioned, series=None, source: Mapping[str, Any] | None
-                         = None) -> FitData:
+                         = None, dynamics: Dynamics | None = None) -> FitData:
         """From :class:`tyrefit.conditioning.ConditionedData` (binned or not); ``series``
-        is the unbinned conditioning of the same file, for transient fits."""
+        is the unbinned conditioning of the same file, for transient fits; ``dynamics``
+        its mode (:func:`tyrefit.conditioning.dynamics.detect_dynamics`), kept in the
+        metadata as ``mode``."""
         opts = conditioned.options
-        binning = {"points_per_curve": opts.get("points_per_curve") or 50,
-                   "average_passes": bool(opts.get("average_passes")),
-                   "dt": 1.0 / conditioned.sample_rate}
-        return cls(conditioned.data, (dict(source),) if source else (),
-                   dict(conditioned.measurement.metadata),
+        metadata = dict(conditioned.measurement.metadata)
+        if dynamics is not None:
+            metadata["mode"] = dynamics.mode
+        binned = opts.get("points_per_curve") or opts.get("average_passes")
+        binning = (Binning(points_per_curve=int(opts.get("points_per_curve") or 50),
+                           average_passes=bool(opts.get("average_passes")),
+                           dt=1.0 / conditioned.sample_rate) if binned else None)
+        return cls(conditioned.data, (dict(source),) if source else (), metadata,
                    None if series is None else series.data,
                    None if series is None else series.segments, binning)
 
     def rebinned(self, **channels: np.ndarray) -> FitData:
         """A copy whose binned points come from the series with some channels replaced
         (for example de-lagged slips), binned as the original was."""
-        from tyrefit.conditioning.binning import bin_sweeps
-
         if self.series is None or self.segments is None:
             raise FitError("no unbinned series to rebin")
         series = self.series.assign(**channels)
-        if self.binning.get("points_per_curve") or self.binning.get("average_passes"):
-            frame = bin_sweeps(series, self.segments,
-                               points_per_curve=int(self.binning["points_per_curve"]),
-                               average_passes=bool(self.binning["average_passes"]),
-                               dt=float(self.binning["dt"]))
-        else:
-            frame = series
+        frame = rebin(series, self.segments, self.binning) if self.binning else series
         return replace(self, frame=frame, series=series)
 
     @classmethod
@@ -111,7 +110,7 @@ class FitData:
         return cls(pd.concat(frames, ignore_index=True), tuple(sources), meta,
                    pd.concat(series, ignore_index=True) if whole else None,
                    pd.concat(tables, ignore_index=True) if whole else None,
-                   dict(parts[0].binning))
+                   parts[0].binning)
 
     def select(self, selector: Selector, channels: Iterable[str], *,
                series: bool = False) -> tuple[pd.DataFrame, str]:

@@ -9,16 +9,13 @@ the start values and runs the plan.
 from __future__ import annotations
 
 import hashlib
-import itertools
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pandas as pd
-
 from tyrefit.conditioning import condition, suggest_nominals
+from tyrefit.conditioning.dynamics import detect_dynamics
 from tyrefit.core import TyreModel
 from tyrefit.fit.data import FitData
 from tyrefit.fit.fitter import fit
@@ -31,11 +28,6 @@ from tyrefit.params import ParameterSet
 #: conditioning used for fitting: outliers removed, up and down passes averaged, sweeps
 #: binned along slip
 DEFAULT_POINTS_PER_CURVE = 40
-#: up/down difference of a sweep's force, as a fraction of its peak, above which a file
-#: without a recorded mode is taken as transient (finite-rate sweeps show hysteresis)
-HYSTERESIS_THRESHOLD = 0.02
-#: passes of one segment compared for hysteresis only when their rates differ by less
-RATE_RATIO = 2.0
 
 
 @dataclass(frozen=True)
@@ -78,14 +70,11 @@ def load_fit_data(
         source = {"path": str(m.source) if m.source else None, "format": m.format}
         if m.source and Path(m.source).is_file():
             source["sha256"] = file_sha256(m.source)
-        part = FitData.from_conditioned(binned, series, source)
-        if "mode" not in part.metadata:
-            level = sweep_hysteresis(series, points_per_curve or DEFAULT_POINTS_PER_CURVE)
-            mode = "transient" if level > HYSTERESIS_THRESHOLD else "steady"
-            part = replace(part, metadata={**part.metadata, "mode": mode})
-            notes.append(f"{Path(str(m.source)).name if m.source else 'data'}: no recorded "
-                         f"mode; up/down sweeps differ by {100 * level:.2f} % of peak → "
-                         f"fitted as {mode}")
+        dynamics = detect_dynamics(series, points_per_curve or DEFAULT_POINTS_PER_CURVE)
+        part = FitData.from_conditioned(binned, series, source, dynamics=dynamics)
+        if dynamics.source != "recorded":
+            notes.append(f"{Path(str(m.source)).name if m.source else 'data'}: "
+                         f"{dynamics.describe()}")
         parts.append(part)
         notes += [f"{Path(str(m.source)).name if m.source else 'data'}: {n}"
                   for n in binned.notes]
@@ -150,57 +139,6 @@ def _same_tyre(identities: list[tuple[str, dict[str, Any]]]) -> None:
                 f"(free radius {a * 1000:.1f} mm and {b * 1000:.1f} mm)", path=name,
                 hint="fit each tyre on its own, or pass --allow-mixed (allow_mixed=True) "
                 "to fit them as one")
-
-
-def sweep_hysteresis(series, points_per_curve: int) -> float:
-    """Median over slip sweeps of the largest up/down difference of Fy (α sweeps) or Fx
-    (κ sweeps) at the same binned slip, as a fraction of the sweep's peak (0 if none).
-    Only passes at similar rates (within :data:`RATE_RATIO`) are compared: a fast ramp
-    to the start of a sweep lags through the lab's filter, not the tyre."""
-    from tyrefit.conditioning.binning import bin_sweeps
-
-    data, table = series.data, series.segments
-    kinds = {"alpha_sweep": "fy", "kappa_sweep": "fx"}
-    sweeps = table.loc[table["class"].isin(list(kinds)) & table["kept"]]
-    if sweeps.empty:
-        return 0.0
-    rows = data.loc[data["segment"].isin(sweeps["id"])]
-    passes = bin_sweeps(rows, table, points_per_curve=points_per_curve,
-                        average_passes=False, dt=1.0 / series.sample_rate)
-    passes["bin"] = passes.groupby(["segment", "pass"]).cumcount()
-    levels = []
-    for seg, group in passes.groupby("segment"):
-        cls = table.set_index("id").at[seg, "class"]
-        channel, swept = kinds[cls], "alpha" if cls == "alpha_sweep" else "kappa"
-        if channel not in group or group["pass"].nunique() < 2:
-            continue
-        peak = max(float(np.max(np.abs(group[channel]))), 1e-9)
-        span = float(np.ptp(group[swept]))
-        curves = [(*_sorted(g[swept].to_numpy(), g[channel].to_numpy()), _rate(g, swept))
-                  for _, g in group.groupby("pass") if len(g) > 3]
-        for (xa, ya, ra), (xb, yb, rb) in itertools.pairwise(curves):
-            lo, hi = max(xa[0], xb[0]), min(xa[-1], xb[-1])
-            if hi - lo < 0.3 * span:
-                continue  # the passes hardly overlap
-            if max(ra, rb) > RATE_RATIO * min(ra, rb):
-                continue  # a fast positioning ramp, not the other pass of a sweep
-            grid = np.linspace(lo, hi, points_per_curve)
-            diff = np.interp(grid, xa, ya) - np.interp(grid, xb, yb)
-            levels.append(float(np.max(np.abs(diff))) / peak)
-    return float(np.median(levels)) if levels else 0.0
-
-
-def _rate(binned: pd.DataFrame, swept: str) -> float:
-    """Mean sweep rate of one binned pass: its slip range over its duration (bins of
-    ``n_avg`` samples, ``t`` their mean times)."""
-    t = binned["t"].to_numpy()
-    duration = float(np.ptp(t)) if t.size > 1 else 0.0
-    return float(np.ptp(binned[swept].to_numpy())) / duration if duration > 0 else np.inf
-
-
-def _sorted(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    order = np.argsort(x)
-    return x[order], y[order]
 
 
 def run_fit(

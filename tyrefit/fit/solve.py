@@ -7,6 +7,7 @@ lmfit's ``MinimizerResult`` is kept as ``raw`` and never edited.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
@@ -41,8 +42,7 @@ class SolveOutcome:
     """One optimiser run: the parameters it ended at and how it ended.
 
     ``success``: converged (or ``stalled``: accepted because the cost no longer fell,
-    a flat direction); ``covar`` / ``var_names``: lmfit's covariance of the varied
-    variables when it computed one.
+    a flat direction).
     """
 
     params: lmfit.Parameters
@@ -51,8 +51,6 @@ class SolveOutcome:
     nfev: int
     residual: np.ndarray
     stalled: bool = False
-    covar: np.ndarray | None = None
-    var_names: tuple[str, ...] = ()
     raw: Any = None
 
     @property
@@ -61,12 +59,9 @@ class SolveOutcome:
 
     @classmethod
     def of(cls, result: Any) -> SolveOutcome:
-        covar = getattr(result, "covar", None)
         return cls(params=result.params, success=bool(result.success),
                    message=str(result.message), nfev=int(result.nfev),
-                   residual=np.asarray(result.residual, dtype=float),
-                   covar=None if covar is None else np.asarray(covar, dtype=float),
-                   var_names=tuple(getattr(result, "var_names", None) or ()), raw=result)
+                   residual=np.asarray(result.residual, dtype=float), raw=result)
 
 
 def minimise(problem: Residual, lm_params: lmfit.Parameters, stage: Stage,
@@ -114,6 +109,14 @@ def polish(problem: Residual, lm_params: lmfit.Parameters, stage: Stage) -> Solv
     last: dict[tuple[float, ...], np.ndarray] = {}
 
     def run(params: lmfit.Parameters, limit: int) -> SolveOutcome:
+        with warnings.catch_warnings():
+            # lmfit's own uncertainties (not used: tyrefit.fit.statistics judges the result
+            # in the model's parameters) take square roots of negative variances on a
+            # near-singular problem
+            warnings.filterwarnings("ignore", category=RuntimeWarning, module="lmfit")
+            return least_squares(params, limit)
+
+    def least_squares(params: lmfit.Parameters, limit: int) -> SolveOutcome:
         if not getattr(problem, "has_jacobian", False):
             return SolveOutcome.of(lmfit.minimize(problem.residual, params,
                                                   method="least_squares", max_nfev=limit,

@@ -157,7 +157,7 @@ def build_fit_report(
     provenance: Mapping[str, Any] | None = None,
 ) -> FitReport:
     """The content of the report (see the module docstring)."""
-    doc, raws = _result_parts(result, model)
+    doc = _result_doc(result, model)
     if params is None:
         if doc is None:
             raise FitError("a report needs the fitted parameters",
@@ -170,7 +170,7 @@ def build_fit_report(
         title=f"tyrefit fit report: {model.name}", model=model.name, summary=[],
         channels=[])
     report.channels = _channels(doc, frame, outputs, channels, report.notes)
-    covariances = fit_covariances(doc["stages"], raws) if doc else []
+    covariances = fit_covariances(doc["stages"]) if doc else []
     if doc is None:
         report.notes.append("no fit result given: the page shows the model against the "
                             "data, without stage statistics, standard errors or "
@@ -203,11 +203,11 @@ def build_fit_report(
     return report
 
 
-def _result_parts(result, model) -> tuple[dict[str, Any] | None, dict[str, Any]]:
+def _result_doc(result, model) -> dict[str, Any] | None:
     if result is None:
-        return None, {}
+        return None
     if isinstance(result, FitResult):
-        return result.to_dict(), {s.name: s.raw for s in result.stages if s.raw is not None}
+        return result.to_dict()
     if not isinstance(result, Mapping) or "stages" not in result or "parameters" not in result:
         raise InputError("the fit result is not a tyrefit fit result (no 'stages' and "
                          "'parameters')", hint="give the JSON written by 'tyrefit fit --json'")
@@ -215,7 +215,7 @@ def _result_parts(result, model) -> tuple[dict[str, Any] | None, dict[str, Any]]
         raise InputError(f"the fit result is for model {result.get('model')}, but the model "
                          f"file is a {model.name} file",
                          hint="give the result and the fitted file of the same fit")
-    return dict(result), {}
+    return dict(result)
 
 
 def _channels(doc, frame: pd.DataFrame, outputs: set[str], requested, notes) -> list[str]:

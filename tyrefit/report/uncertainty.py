@@ -1,11 +1,12 @@
 """Uncertainty of fitted curves from the parameter covariance.
 
-Each fitted stage has a covariance of its varied parameters: lmfit's ``covar`` (with
-``var_names``) when the fit ran in this process, else the one rebuilt from the standard
-errors and correlations a result JSON keeps (``C_ij = r_ij σ_i σ_j``, ``r`` = 0 for pairs
-it does not list). Stages are fitted one after the other, so the covariance of the whole
-fit is taken block-diagonal, one block per stage; a parameter that a later stage fits
-again takes its block from that later stage.
+Each fitted stage has a covariance of its fitted parameters: the one the result keeps
+(``covariance``: names and matrix, :class:`tyrefit.fit.result.Covariance`), or for results
+written before it was kept, the one rebuilt from the standard errors and correlations
+(``C_ij = r_ij σ_i σ_j``, ``r`` = 0 for pairs it does not list). Stages are fitted one
+after the other, so the covariance of the whole fit is taken block-diagonal, one block
+per stage; a parameter that a later stage fits again takes its block from that later
+stage.
 
 A curve ``y(x; p)`` then has the linearised variance ``σ_y² = J C Jᵀ`` (first-order
 propagation, the rule of lmfit's ``ModelResult.eval_uncertainty``), with the Jacobian
@@ -22,7 +23,6 @@ from typing import Any
 
 import numpy as np
 
-from tyrefit.fit.problem import ORDER_PREFIX
 from tyrefit.params import ParameterSet
 
 #: finite-difference step as a fraction of the parameter's standard error
@@ -44,22 +44,15 @@ class Covariance:
         return np.sqrt(np.maximum(np.diag(self.matrix), 0.0))
 
 
-def from_lmfit(stage: str, raw: Any) -> Covariance | None:
-    """From an lmfit ``MinimizerResult`` (``covar``, ``var_names``), if it has one and
-    it is in the model's parameters (a stage with an ordered pair varies an internal
-    fraction instead: its covariance is then rebuilt from the stage's table)."""
-    covar = getattr(raw, "covar", None)
-    names = getattr(raw, "var_names", None)
-    if covar is None or names is None or any(n.startswith(ORDER_PREFIX) for n in names):
-        return None
-    matrix = np.asarray(covar, dtype=float)
-    if matrix.shape != (len(names), len(names)) or not np.all(np.isfinite(matrix)):
-        return None
-    return Covariance(stage, tuple(names), matrix)
-
-
 def from_stage_dict(stage: Mapping[str, Any]) -> Covariance | None:
-    """From a stage of a result JSON: ``parameters[].stderr`` and ``correlations``."""
+    """From a stage of a result JSON: its ``covariance``, else ``parameters[].stderr``
+    and ``correlations``."""
+    kept = stage.get("covariance")
+    if kept:
+        matrix = np.array([[np.nan if x is None else float(x) for x in row]
+                           for row in kept["matrix"]], dtype=float)
+        if matrix.size and np.all(np.isfinite(matrix)):
+            return Covariance(str(stage["name"]), tuple(kept["names"]), matrix)
     params = stage.get("parameters") or {}
     names = [n for n, p in params.items() if p.get("stderr") is not None]
     if not names:
@@ -73,18 +66,14 @@ def from_stage_dict(stage: Mapping[str, Any]) -> Covariance | None:
     return Covariance(str(stage["name"]), tuple(names), corr * np.outer(sd, sd))
 
 
-def fit_covariances(stages: Sequence[Mapping[str, Any]], raws: Mapping[str, Any] | None = None,
-                    ) -> list[Covariance]:
-    """The covariance blocks of a fit: one per fitted stage (from ``raws[stage name]``
-    when given, else from the stage dict), later stages superseding earlier ones for
-    the parameters they fit again."""
+def fit_covariances(stages: Sequence[Mapping[str, Any]]) -> list[Covariance]:
+    """The covariance blocks of a fit: one per fitted stage, later stages superseding
+    earlier ones for the parameters they fit again."""
     blocks = []
     for stage in stages:
         if stage.get("status") != "fitted":
             continue
-        raw = (raws or {}).get(stage["name"])
-        cov = (from_lmfit(stage["name"], raw) if raw is not None else None) \
-            or from_stage_dict(stage)
+        cov = from_stage_dict(stage)
         if cov is not None:
             blocks.append(cov)
     out: list[Covariance] = []
