@@ -354,8 +354,15 @@ def _keep_valid(model: TyreModel, stage: Stage, rows, problem: StageProblem,
     :func:`~tyrefit.fit.validity.stage_penalty` at rising weights (from the start, or at
     full weight at once, they trap the optimiser far from the data). The problem keeps
     the full-weight penalty for later refits."""
-    if (stage.transient or stage_penalty(model, stage.name, stage.channels, rows) is None
-            or not _invalid(model, problem.values(outcome.params), stage.vary)):
+    if stage.transient:
+        return outcome
+    penalty = stage_penalty(model, stage.name, stage.channels, rows)
+    params = problem.values(outcome.params)
+    # the penalty grid samples the nominal condition the check grades as errors: where
+    # every penalty is zero the (slower) check is skipped; the check of the final
+    # result still runs on the whole grid
+    if (penalty is None or not np.any(penalty(params) > 0)
+            or not _invalid(model, params, stage.vary)):
         return outcome
     for weight in CONTINUATION:
         problem.penalty = stage_penalty(model, stage.name, stage.channels, rows,
