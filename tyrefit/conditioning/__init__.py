@@ -18,8 +18,8 @@ segment was kept or dropped, the levels found, and writers for both;
 :func:`~tyrefit.conditioning.nominals.suggest_nominals` reads nominal values from it,
 :func:`~tyrefit.conditioning.dynamics.detect_dynamics` whether the run is steady or
 transient, and :func:`~tyrefit.conditioning.binning.rebin` bins it again after a channel
-changed (:class:`~tyrefit.conditioning.binning.Binning`). Which fit stages the data feed is for the fit plans' selectors to say
-(:func:`tyrefit.fit.qualify.preview`).
+changed (:class:`~tyrefit.conditioning.binning.Binning`). Which fit stages the data feed
+is for the fit plans' selectors to say (:func:`tyrefit.fit.qualify.preview`).
 """
 
 from __future__ import annotations

@@ -511,12 +511,8 @@ def _check_same_parameters(doc, params: ParameterSet, warnings: list[str]) -> No
 
 
 def _fit_warnings(doc) -> list[str]:
-    out = list(doc.get("warnings") or [])
-    for stage in doc["stages"]:
-        if stage.get("status") == "failed" and not any(stage["name"] in w and "converge" in w
-                                                       for w in out):
-            out.append(f"stage {stage['name']} did not converge: {stage.get('message', '')}")
-    return out
+    """The fit's warnings (one line per stage and kind, as the fitter wrote them)."""
+    return list(doc.get("warnings") or [])
 
 
 def _stage_metrics(doc) -> list[list[Any]]:
