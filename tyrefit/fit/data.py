@@ -28,11 +28,6 @@ FILE_COLUMN = "file"
 HELD_CHANNELS = ("fz", "gamma", "p", "vx")
 #: slip channels: the smallest span [SI] of |values| that excites a term of them
 SLIP_SPAN = {"kappa": 0.02, "alpha": np.radians(2.0), "phit": 0.05}
-#: fallback tolerances [SI] telling levels apart in frames without held-level columns
-LEVEL_TOLERANCE = {"fz": 150.0, "gamma": np.radians(0.25), "p": 3000.0, "vx": 0.5,
-                   "kappa": 0.002, "alpha": np.radians(0.1), "phit": 0.01}
-#: relative load tolerance (of the median load) when it exceeds the absolute one
-LOAD_RELATIVE_TOLERANCE = 0.04
 
 
 @dataclass(frozen=True)
@@ -167,7 +162,7 @@ class FitData:
 def held_levels(rows: pd.DataFrame, channel: str) -> np.ndarray:
     """The held level [SI] of every row for ``channel`` (NaN between levels): the
     conditioning's held-level column when the rows have it, else the channel's values
-    grouped at :data:`LEVEL_TOLERANCE`."""
+    (grouped like levels by :func:`~tyrefit.conditioning.levels.same_level_ids`)."""
     from tyrefit.conditioning.levels import LEVEL_COLUMNS
 
     column = LEVEL_COLUMNS.get(channel)
@@ -175,9 +170,7 @@ def held_levels(rows: pd.DataFrame, channel: str) -> np.ndarray:
         return rows[column].to_numpy(dtype=float)
     if channel not in rows:
         return np.full(len(rows), np.nan)
-    values = rows[channel].to_numpy(dtype=float)
-    tol = _load_tolerance(values) if channel == "fz" else LEVEL_TOLERANCE[channel]
-    return np.round(values / tol) * tol
+    return rows[channel].to_numpy(dtype=float)
 
 
 def excitation(rows: pd.DataFrame) -> dict[str, float]:
@@ -206,13 +199,6 @@ def load_levels(rows: pd.DataFrame) -> np.ndarray:
 
     _, ids = np.unique(same_level_ids(held_levels(rows, "fz"), "fz"), return_inverse=True)
     return ids.ravel()
-
-
-def _load_tolerance(fz: np.ndarray) -> float:
-    """Load tolerance [N]: :data:`LEVEL_TOLERANCE` or :data:`LOAD_RELATIVE_TOLERANCE` of
-    the median load, whichever is larger (a truck tyre's held load wanders by more than
-    a passenger tyre's)."""
-    return max(LEVEL_TOLERANCE["fz"], LOAD_RELATIVE_TOLERANCE * float(np.median(np.abs(fz))))
 
 
 def inputs_from(rows: pd.DataFrame) -> dict[str, np.ndarray]:

@@ -324,13 +324,16 @@ def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterS
                            held=tuple(held.values()), nfev=outcome.nfev,
                            message=outcome.message, seconds=time.perf_counter() - t0,
                            raw=outcome.raw, **base), params.with_values(**reverted)
-    return _fitted(problem, outcome, free, seeded, held, covariance, base, t0)
+    return _fitted(problem, outcome, free, seeded, held, covariance, base, t0, metrics=metrics)
 
 
 def _fitted(problem: StageProblem, outcome: SolveOutcome, free: list[str],
             seeded: ParameterSet, held: dict[str, Held], covariance, base: dict, t0: float,
-            reason: str = "") -> tuple[StageResult, ParameterSet]:
+            reason: str = "", metrics: tuple[ChannelMetrics, ...] | None = None
+            ) -> tuple[StageResult, ParameterSet]:
     fitted = problem.values(outcome.params)
+    if metrics is None:
+        metrics = problem.metrics(fitted)
     stderr = (dict(zip(covariance.names, covariance.stderr(), strict=True))
               if covariance is not None else {})
     varied = tuple(
@@ -340,7 +343,7 @@ def _fitted(problem: StageProblem, outcome: SolveOutcome, free: list[str],
                         at_bound(fitted[n], outcome.params[n].min, outcome.params[n].max)
                         or _order_at_limit(outcome.params, n))
         for n in free)
-    result = StageResult(status="fitted", reason=reason, metrics=problem.metrics(fitted),
+    result = StageResult(status="fitted", reason=reason, metrics=metrics,
                          varied=varied, held=tuple(held.values()), covariance=covariance,
                          nfev=outcome.nfev, success=outcome.success, message=outcome.message,
                          seconds=time.perf_counter() - t0, raw=outcome.raw, **base)

@@ -195,7 +195,3 @@ def at_bound(value: float, lo: float, hi: float) -> bool:
     span = (hi - lo) if math.isfinite(hi - lo) else max(abs(value), 1.0)
     return (math.isfinite(lo) and value - lo < 1e-6 * span) or (
         math.isfinite(hi) and hi - value < 1e-6 * span)
-
-
-def _finite(x: float) -> float | None:
-    return float(x) if math.isfinite(x) else None
