@@ -434,3 +434,26 @@ def test_truncated_file(tmp_path: Path, cut_after: str, message: str) -> None:
     cut = text.index(cut_after) + len(cut_after)
     err = _error(_write(tmp_path, text[:cut]))
     assert message in err.message and err.line == text[:cut].count("\n") + 1
+
+
+def test_a_duplicated_key_means_its_last_value_in_reader_checker_and_writer(
+        tmp_path: Path, bundled_tyres: Path) -> None:
+    """FITTYP 61 then 62, PKY1 −45 then −30: every part of the chain takes the last."""
+    from tyrefit.io.tir_lint import lint_tir
+    from tyrefit.tyre import load
+
+    text = (bundled_tyres / "mf61_fsae_defaults.tir").read_text()
+    text = text.replace("FITTYP                   =    61",
+                        "FITTYP                   =    61\nFITTYP = 62", 1)
+    text = text.replace("PKY1                     =    -45",
+                        "PKY1 = -45\nPKY1 = -30", 1)
+    path = _write(tmp_path, text)
+    name, params = load_tir(path)
+    assert name == "mf62" and params["PKY1"] == -30
+    notes = " ".join(f.message for f in lint_tir(path).findings)
+    assert "given 2 times" in notes
+    out = tmp_path / "out.tir"
+    load(path).save(out)
+    written = out.read_text()
+    assert written.count("FITTYP") == 1 and written.count("PKY1 ") <= 1
+    assert load_tir(out)[0] == "mf62" and load_tir(out)[1]["PKY1"] == -30

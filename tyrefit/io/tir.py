@@ -415,10 +415,15 @@ class _WritePlan:
         written: set[str] = set()
         present: set[str] = set()
         written_extras: set[str] = set()
+        last = {resolve(line.key) or line.key.upper(): line.number for line in doc.entries()
+                if line.section != "UNITS"}
         for line in doc.entries():
             if line.section == "UNITS":
                 continue
             name = resolve(line.key)
+            if last[name or line.key.upper()] != line.number:
+                editor.delete(line)  # a key given twice: only the last (the value read) stays
+                continue
             if resolve_target(line.key) is not None:
                 present.add(resolve_target(line.key))
             if name is None:

@@ -73,8 +73,8 @@ class Selection:
 
 
 def setting(doc: TirDocument, key: str) -> TirLine | None:
-    """The entry ``key`` of ``[MODEL]``, else of any other section (first occurrence)."""
-    return doc.find(key, "MODEL") or doc.find(key)
+    """The entry ``key`` (of a key given more than once, the last: the reader's rule)."""
+    return doc.find(key)
 
 
 def tir_models() -> tuple[dict[str, TyreModel], list[str]]:

@@ -166,12 +166,14 @@ class TirDocument:
         return [line.section for line in self.lines if line.kind == "section"]
 
     def find(self, key: str, section: str | None = None) -> TirLine | None:
-        """The first entry called ``key`` (case-insensitive), optionally in ``section``."""
+        """The entry called ``key`` (case-insensitive), optionally in ``section``; of a
+        key given more than once, the last (the rule of the reader, checker and writer)."""
         key = key.upper()
+        found = None
         for line in self.entries():
             if line.key.upper() == key and (section is None or line.section == section.upper()):
-                return line
-        return None
+                found = line
+        return found
 
     def section_entries(self, section: str) -> dict[str, TirLine]:
         """The entries of ``section`` by upper-case key (later duplicates win)."""
