@@ -49,3 +49,44 @@ def note(message: str, quiet: bool = False) -> None:
     """A note for the user on stderr (suppressed by -q)."""
     if not quiet:
         click.echo(message, err=True)
+
+
+def refuse_nonfinite(frame, tyre, what: str) -> None:
+    """Raise, naming the channels and the tyre file's check errors, when ``frame`` (the
+    numbers about to be written or printed) holds NaN or infinite values: a command
+    never reports non-finite numbers with exit 0."""
+    import numpy as np
+
+    counts = {}
+    for name in frame.columns:
+        column = frame[name].to_numpy()
+        if column.dtype.kind == "f":
+            bad = int(np.count_nonzero(~np.isfinite(column)))
+            if bad:
+                counts[name] = bad
+    if not counts:
+        return
+    shown = ", ".join(f"{k} at {v} of {len(frame)} points" for k, v in
+                      list(counts.items())[:6]) + (", ..." if len(counts) > 6 else "")
+    raise InputError(f"{what} gives non-finite values ({shown}); nothing written",
+                     hint=_check_errors(tyre))
+
+
+def _check_errors(tyre) -> str:
+    """What ``tyrefit check`` says is wrong with the tyre's file, as a hint."""
+    source = getattr(tyre, "source", None)
+    default = ("check the tyre's parameters and the options (values out of physical "
+               "range give undefined results)")
+    if not source or not str(source).lower().endswith(".tir"):
+        return default
+    from tyrefit.io.tir_lint import lint_tir
+
+    try:
+        errors = [f for f in lint_tir(source).findings if f.severity == "error"]
+    except InputError:
+        return default
+    if not errors:
+        return default + f"; 'tyrefit check {source}' finds no error"
+    return (f"'tyrefit check {source}' finds: "
+            + "; ".join(f.message for f in errors[:3])
+            + (f" (and {len(errors) - 3} more)" if len(errors) > 3 else ""))

@@ -13,6 +13,7 @@ from tyrefit.cli.common import (
     overwrite_option,
     parse_model_options,
     quiet_option,
+    refuse_nonfinite,
     resolve_tyre,
 )
 from tyrefit.conventions import GLOSSARY, INPUT_CHANNELS
@@ -89,6 +90,7 @@ def eval_cmd(tyre, inputs_path, grid, angle_unit, turn_slip, alpha_star, no_limi
              + ", ".join(f"{k}: {n} point(s)" for k, n in counts.items())
              + " (--no-limits switches this off)", quiet)
     frame = _result_frame(tyre_obj, values, out)
+    refuse_nonfinite(frame, tyre_obj, f"evaluating {tyre_obj.source or tyre_obj.name}")
     if output:
         from tyrefit.io.measurements import write_measurements
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+import warnings
 
 import click
 
@@ -39,6 +40,9 @@ class TyrefitGroup(click.Group):
         return getattr(importlib.import_module(module_name), attr)
 
     def invoke(self, ctx: click.Context):
+        # numpy's floating-point warnings from tyrefit's own arithmetic are not for users:
+        # the commands refuse non-finite results with a message instead
+        warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"tyrefit\.")
         try:
             return super().invoke(ctx)
         except TyrefitError as exc:

@@ -12,6 +12,7 @@ from tyrefit.cli.common import (
     overwrite_option,
     parse_model_options,
     quiet_option,
+    refuse_nonfinite,
     resolve_tyre,
 )
 from tyrefit.errors import InputError, OutputError
@@ -100,6 +101,8 @@ def sweep(tyre, model_name, rig, programme_name, overrides, output, fmt, plot, s
                parse_model_options(model_options), quiet)
     for line in run.notes:
         note(line, quiet)
+    refuse_nonfinite(run.data, tyre_obj, f"the {programme.name} programme on "
+                     f"{tyre_obj.source or tyre_obj.name}")
     figures = map_figures(run.data, run.metadata["steps"]) if plot_path else []
     if plot_path is not None:
         for target in figure_paths(plot_path, [f.name for f in figures]):

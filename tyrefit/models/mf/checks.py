@@ -239,6 +239,10 @@ def _stiffness_findings(grid: _Grid) -> list[Finding]:
 def _setting_findings(P: SimpleNamespace) -> list[Finding]:
     """Vertical-model settings that leave outputs undefined and that the file-level
     sign and range checks (:mod:`tyrefit.io.tir_mf_lint`) do not cover."""
+    if not (P.FNOMIN > 0.0 and math.isfinite(P.FNOMIN)):
+        return [Finding(
+            "error", f"FNOMIN = {P.FNOMIN:g}: the nominal load must be positive and finite; "
+            "every load term (dfz = (Fz - Fz0') / Fz0') is undefined", parameter="FNOMIN")]
     findings = []
     if P.VERTICAL_STIFFNESS > 0.0 and math.isnan(linear_load_term(P)):
         findings.append(Finding(
@@ -262,6 +266,8 @@ def check_coefficients(params: ParameterSet, version: str) -> list[Finding]:
         raise ValueError(f"unknown Magic Formula version {version!r}")
     P = coefficients(params, SPECS[version])
     findings = _setting_findings(P)
+    if any(f.parameter == "FNOMIN" for f in findings):
+        return findings  # nothing else can be evaluated
     with np.errstate(all="ignore"):  # degenerate sets give NaN/inf: reported as failures
         grid = _grid(P, version)
     findings += _shape_findings(grid, P) + _stiffness_findings(grid)
