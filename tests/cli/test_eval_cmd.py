@@ -98,3 +98,23 @@ def test_models_list_and_show():
     assert doc["options"]["limits"]["default"] is True
     assert any(p["name"] == "FNOMIN" and p["default"] is None for p in doc["parameters"])
     assert _run("models", "show", "mf16").exit_code == 1
+
+
+@pytest.mark.parametrize("args", [["--alpha", "12"], ["--grid", "alpha=-12:12:6"],
+                                  ["--gamma", "4"]])
+def test_bare_angles_too_large_for_radians_are_refused_like_inputs_files(args):
+    result = CliRunner().invoke(cli, ["eval", *args, "--fz", "4000"])
+    assert result.exit_code == 1
+    assert "look like degrees" in result.output and "deg" in result.output
+
+
+def test_slip_angles_just_beyond_90_degrees_evaluate():
+    result = _run("eval", "--alpha", "1.575", "--fz", "4000", "--no-limits")
+    assert result.exit_code == 0, result.output
+    assert "look like degrees" not in result.output
+
+
+def test_an_unloaded_tyre_is_said_to_be_off_the_ground():
+    result = CliRunner().invoke(cli, ["eval", "--fz", "-4000", "--alpha", "0.1"])
+    assert result.exit_code == 0
+    assert "off the ground" in result.output

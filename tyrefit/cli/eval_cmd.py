@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import re
 
 import click
 import numpy as np
@@ -89,6 +90,11 @@ def eval_cmd(tyre, inputs_path, grid, angle_unit, turn_slip, alpha_star, no_limi
         note("note: inputs clipped to the property file's ranges at "
              + ", ".join(f"{k}: {n} point(s)" for k, n in counts.items())
              + " (--no-limits switches this off)", quiet)
+    unloaded = int(np.count_nonzero(np.broadcast_to(values["fz"], out["fx"].shape) <= 0)) \
+        if "fz" in values else 0
+    if unloaded:
+        note(f"note: fz <= 0 at {unloaded} point(s): the tyre is off the ground there, so "
+             "its forces and moments are zero (ISO-W: fz > 0 is a loaded tyre)", quiet)
     frame = _result_frame(tyre_obj, values, out)
     refuse_nonfinite(frame, tyre_obj, f"evaluating {tyre_obj.source or tyre_obj.name}")
     if output:
@@ -111,14 +117,14 @@ def _operating_points(inputs_path, grid, scalars, angle_unit) -> dict[str, np.nd
         if not sep:
             raise InputError(f"cannot read --grid '{item}'", hint="write NAME=VALUES, "
                              "e.g. 'alpha=-12:12:1 deg'")
-        axes[_input_name(name)] = parse_values(spec, GLOSSARY[_input_name(name)].dimension)
+        axes[_input_name(name)] = _values(_input_name(name), spec, f"--grid '{item}'")
     for key, spec in scalars.items():
         if spec is None:
             continue
         name = key.removeprefix("scalar_")
         if name in axes:
             raise InputError(f"'{name}' is given twice (--{name} and --grid)")
-        axes[name] = parse_values(spec, GLOSSARY[name].dimension)
+        axes[name] = _values(name, spec, f"--{name} {spec}")
     if inputs_path:
         from tyrefit.io.points import read_points
 
@@ -140,6 +146,23 @@ def _operating_points(inputs_path, grid, scalars, angle_unit) -> dict[str, np.nd
     mesh = list(itertools.product(*(axes[n] for n in names)))
     arr = np.asarray(mesh, dtype=float).reshape(-1, len(names))
     return {n: arr[:, i] for i, n in enumerate(names)}
+
+
+def _values(name: str, spec: str, where: str) -> np.ndarray:
+    """The SI values of ``spec``; angles written without a unit are radians, and refused
+    when they are too large to be (the same rule as for --inputs files)."""
+    from tyrefit.io.points import ANGLE_LIMITS, degrees_suspected
+
+    values = parse_values(spec, GLOSSARY[name].dimension)
+    if not re.search(r"[A-Za-z°]", spec):
+        i = degrees_suspected(name, values)
+        if i is not None:
+            raise InputError(
+                f"{where}: {name} = {values[i]:g} rad is implausible (|{name}| > "
+                f"{ANGLE_LIMITS[name]:.3g} rad): these look like degrees",
+                hint=f"angles without a unit are radians; write the unit, e.g. "
+                f"'{spec} deg'")
+    return values
 
 
 def _input_name(name: str) -> str:

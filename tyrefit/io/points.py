@@ -72,16 +72,28 @@ def read_points(path: str | Path, *, angle_unit: str = "rad") -> dict[str, np.nd
     return out
 
 
+#: largest plausible magnitude [rad] of an angle input; beyond it radians look like degrees
+#: (slip angles up to 90 deg and a margin, as the reference evaluates; camber 1 rad)
+ANGLE_LIMITS = {"alpha": np.pi / 2 + 0.2, "gamma": 1.0}
+
+
+def degrees_suspected(name: str, values: np.ndarray) -> int | None:
+    """Index of the first value of angle input ``name`` [rad] too large to be radians."""
+    limit = ANGLE_LIMITS.get(name)
+    if limit is None:
+        return None
+    big = np.flatnonzero(np.abs(values) > limit)
+    return int(big[0]) if big.size else None
+
+
 def _angle_to_rad(values: np.ndarray, unit: str, path: Path, name: str) -> np.ndarray:
     if unit == "deg":
         return np.radians(values)
-    limit = np.pi / 2 if name == "alpha" else 1.0
-    big = np.abs(values) > limit
-    if big.any():
-        i = int(np.flatnonzero(big)[0])
+    i = degrees_suspected(name, values)
+    if i is not None:
         raise InputError(
-            f"{name} = {values[i]:g} rad is implausible (|{name}| > {limit:.3g} rad): "
-            "these look like degrees",
+            f"{name} = {values[i]:g} rad is implausible (|{name}| > "
+            f"{ANGLE_LIMITS[name]:.3g} rad): these look like degrees",
             path=path, line=i + 2, column=name,
             hint="pass --angle-unit deg, or convert the column to radians",
         )
