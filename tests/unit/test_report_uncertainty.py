@@ -70,3 +70,19 @@ def test_kept_covariance_and_later_stages_supersede_earlier_ones():
 
 def test_z95_is_the_two_sided_95_percent_quantile():
     assert math.erf(Z95 / math.sqrt(2)) == pytest.approx(0.95, abs=1e-12)
+
+
+def test_a_step_across_an_ordered_pair_falls_back_to_a_one_sided_difference():
+    """UMIN = UMAX − 1e-5 (a Gim fit's result): the model refuses UMIN + h > UMAX; the
+    band is still drawn, from the step the model accepts."""
+    from tyrefit.errors import ParameterError
+
+    def ordered(params):
+        if params["A"] > params["C"]:
+            raise ParameterError(f"A = {params['A']:g} is larger than C = {params['C']:g}")
+        return _line(params)
+
+    params = SPEC.make({"A": 0.49999, "C": 0.5})
+    cov = Covariance("s", ("A",), np.array([[0.01]]))
+    sigma = curve_sigma(ordered, params, [cov], ("y",))
+    assert np.allclose(sigma["y"], 0.1)

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from tyrefit.errors import ParameterError
 from tyrefit.params import ParameterSet
 
 #: finite-difference step as a fraction of the parameter's standard error
@@ -101,14 +102,25 @@ def jacobian(evaluate: Callable[[ParameterSet], Mapping[str, np.ndarray]],
         value = params[name]
         lo, hi = params.spec[name].bounds
         h = max(STEP * float(sigma), 1e-9 * abs(value))
-        up, down = min(value + h, hi), max(value - h, lo)
+        up, plus = _step(evaluate, params, name, min(value + h, hi))
+        down, minus = _step(evaluate, params, name, max(value - h, lo))
         if not up > down:
             continue
-        plus = evaluate(params.with_values(**{name: up}))
-        minus = evaluate(params.with_values(**{name: down}))
         for c in channels:
             out[c][:, j] = (plus[c] - minus[c]) / (up - down)
     return out
+
+
+def _step(evaluate: Callable[[ParameterSet], Mapping[str, np.ndarray]],
+          params: ParameterSet, name: str, value: float
+          ) -> tuple[float, Mapping[str, np.ndarray]]:
+    """``(value, evaluate(params with name = value))``; a step the model refuses (an
+    ordered pair such as UMIN <= UMAX crossed) falls back to the parameter's own value,
+    so the difference becomes one-sided."""
+    try:
+        return value, evaluate(params.with_values(**{name: value}))
+    except ParameterError:
+        return params[name], evaluate(params)
 
 
 def curve_sigma(evaluate: Callable[[ParameterSet], Mapping[str, np.ndarray]],
