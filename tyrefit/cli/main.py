@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import importlib
 import sys
 import warnings
@@ -48,6 +49,27 @@ class TyrefitGroup(click.Group):
         except TyrefitError as exc:
             click.echo(f"tyrefit: error: {exc}", err=True)
             ctx.exit(exc.exit_code)
+        except OSError as exc:  # the file system refused: full disk, size limit, name
+            click.echo(f"tyrefit: error: {os_error_text(exc)}", err=True)
+            ctx.exit(1)
+
+
+#: what to do about the file-system errors users meet
+_OS_HINTS = {errno.ENOSPC: "free some space or write elsewhere",
+             errno.EFBIG: "the file exceeds the size limit of this system or shell "
+             "(ulimit -f); write less or elsewhere",
+             errno.ENAMETOOLONG: "use a shorter file name",
+             errno.EACCES: "check the permissions, or write elsewhere",
+             errno.EROFS: "the file system is read-only; write elsewhere"}
+
+
+def os_error_text(exc: OSError) -> str:
+    """One line for an :class:`OSError`: the file, what the system said, what to do.
+    Nothing partial is left: outputs are written to temporary files first."""
+    where = f"{exc.filename}: " if exc.filename else ""
+    text = f"{where}{exc.strerror or exc}"
+    hint = _OS_HINTS.get(exc.errno)
+    return text + " (nothing was written" + (f"; hint: {hint})" if hint else ")")
 
 
 @click.group(cls=TyrefitGroup, context_settings={"help_option_names": ["-h", "--help"]})
