@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -9,6 +10,7 @@ from typing import Any
 from tyrefit import models
 from tyrefit.core import TyreInputs, TyreModel, TyreOutputs, as_inputs, resolve_options
 from tyrefit.errors import InputError
+from tyrefit.io.input_files import looks_like_path, require_file
 from tyrefit.params import ParameterSet
 
 
@@ -98,12 +100,13 @@ def load(source: str | Path) -> Tyre:
     """
     text = str(source)
     path = Path(text)
-    if not path.exists() and models.is_model_name(text):
+    if not os.path.lexists(text) and models.is_model_name(text):
         model = models.get(text)
         return Tyre(model, default_params(model), source=model.name)
-    if not path.exists():
+    if not looks_like_path(text):
         hint = "give a property file path or a model name: " + ", ".join(models.available())
         raise InputError(f"no such tyre file or model '{text}'", hint=hint)
+    require_file(path, "a tyre property file")
     from tyrefit.io.property_files import read_property_file
 
     model, params = read_property_file(path)

@@ -183,3 +183,41 @@ def test_coefficient_checks_are_wired(monkeypatch: pytest.MonkeyPatch, tmp_path:
     assert result.exit_code == 3
     assert re.search(r"^ERROR +PDX1 +Dx <= 0 over the load range \(line \d+\)$",
                      result.output, re.MULTILINE)
+
+
+def test_the_bundled_toml_tyre_is_sound():
+    from tyrefit.resources import tyres_dir
+
+    result = CliRunner().invoke(cli, ["check", str(tyres_dir() / "guo_xu_passenger.toml")])
+    assert result.exit_code == 0, result.output
+    assert "sound" in result.output and "ERROR" not in result.output
+
+
+def test_a_file_that_is_no_property_file_is_one_line(tmp_path):
+    path = tmp_path / "README.md"
+    path.write_text("# a readme\n\nsome text\n")
+    result = CliRunner().invoke(cli, ["check", str(path)])
+    assert result.exit_code == 1
+    assert "not a recognised tyre property file" in result.output
+    assert result.output.count("\n") <= 1
+
+
+@pytest.mark.parametrize("kind", ["folder", "fifo", "loop"])
+def test_odd_paths_as_tyre_give_the_same_message_in_eval_and_check(tmp_path, kind):
+    import os
+
+    path = tmp_path / "odd.tir"
+    if kind == "folder":
+        path.mkdir()
+    elif kind == "fifo":
+        os.mkfifo(path)
+    else:
+        other = tmp_path / "other.tir"
+        path.symlink_to(other)
+        other.symlink_to(path)
+    expected = {"folder": "a folder", "fifo": "not a regular file",
+                "loop": "a loop of symbolic links"}[kind]
+    for args in (["eval", str(path), "--fz", "4000"], ["check", str(path)]):
+        result = CliRunner().invoke(cli, args)
+        assert result.exit_code == 1, (args, result.output)
+        assert expected in result.output and "Traceback" not in result.output

@@ -1,4 +1,4 @@
-"""``tyrefit check``: lint a ``.tir`` tyre property file."""
+"""``tyrefit check``: lint a tyre property file (``.tir`` or tyrefit TOML)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import json
 
 import click
 
-from tyrefit.io.tir_lint import LintReport, lint_tir
+from tyrefit.io.tir_lint import LintReport, lint_property_file
 
 _LABEL = {"error": "ERROR", "warning": "WARNING", "info": "INFO"}
 #: more defaulted parameters than this are summarised in one line (without --verbose)
@@ -14,7 +14,7 @@ GROUP_DEFAULTS = 8
 
 
 @click.command("check")
-@click.argument("tyre", type=click.Path(dir_okay=False), metavar="TYRE.tir")
+@click.argument("tyre", type=click.Path(), metavar="TYRE")
 @click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON.")
 @click.option("-q", "--quiet", is_flag=True,
               help="Only errors and warnings (no INFO lines).")
@@ -22,16 +22,17 @@ GROUP_DEFAULTS = 8
               help="One line per parameter that took a default (else one summary line "
               f"when more than {GROUP_DEFAULTS} did).")
 def check(tyre: str, as_json: bool, quiet: bool, verbose: bool) -> None:
-    """Lint a .tir property file.
+    """Lint a tyre property file (.tir, or tyrefit's TOML for models without one).
 
     Reports parse errors, the equation set chosen and why, parameters that took
     defaults, suspicious signs and ranges (ISO-W), and the model's coefficient checks.
     One line per finding: SEVERITY  PARAMETER  message (line N), then a summary.
 
     \b
-    Exit status: 0 sound (warnings allowed), 3 errors found, 1 file cannot be read.
+    Exit status: 0 sound (warnings allowed), 3 errors found, 1 file cannot be read
+    or is not a property file.
     """
-    report = lint_tir(tyre)
+    report = lint_property_file(tyre)
     if as_json:
         click.echo(json.dumps(report.to_dict(), indent=2))
     else:

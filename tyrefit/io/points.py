@@ -14,6 +14,7 @@ import pandas as pd
 
 from tyrefit.conventions import INPUT_CHANNELS
 from tyrefit.errors import InputError, did_you_mean
+from tyrefit.io.input_files import require_file
 
 _ANGLES = ("alpha", "gamma")
 
@@ -24,8 +25,7 @@ def read_points(path: str | Path, *, angle_unit: str = "rad") -> dict[str, np.nd
     Errors name the file, the CSV line (header = line 1) and the column.
     """
     path = Path(path)
-    if not path.is_file():
-        raise InputError("no such file", path=path)
+    require_file(path, "a CSV of operating points")
     raw = path.read_bytes()
     if not raw.strip():
         raise InputError("empty file", path=path, hint="the first line must name the columns")

@@ -13,13 +13,14 @@ from typing import Any
 from tyrefit import models
 from tyrefit.core import TyreModel
 from tyrefit.errors import PropertyFileError
+from tyrefit.io.input_files import require_file
 from tyrefit.params import ParameterSet
 
 
 def read_property_file(path: str | Path) -> tuple[TyreModel, ParameterSet]:
     """Read any supported tyre property file → (model, parameters)."""
     path = Path(path)
-    kind = _kind(path)
+    kind = property_kind(path)
     if kind == "tir":
         from tyrefit.io.tir import load_tir
 
@@ -46,9 +47,9 @@ def write_property_file(
     return write_toml(path, model.name, params, overwrite=overwrite)
 
 
-def _kind(path: Path) -> str:
-    if not path.is_file():
-        raise PropertyFileError("no such file", path=path)
+def property_kind(path: Path) -> str:
+    """``"tir"`` or ``"toml"`` by suffix, else by the first 4 kB; raise for anything else."""
+    require_file(path, "a tyre property file", PropertyFileError)
     suffix = path.suffix.lower()
     if suffix == ".tir":
         return "tir"

@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from tyrefit.errors import InputError
+from tyrefit.io.input_files import require_file
 
 #: bytes read to sniff a file (format detection, binary check, header lines)
 SNIFF_BYTES = 65536
@@ -53,10 +54,7 @@ class TextTable:
 
 def check_readable(path: Path) -> bytes:
     """Return the first bytes of ``path``; raise for a missing, empty or binary file."""
-    if not path.exists():
-        raise InputError("no such file", path=path)
-    if path.is_dir():
-        raise InputError("is a folder, not a measurement file", path=path)
+    require_file(path, "a measurement file")
     with open(path, "rb") as fh:
         head = fh.read(SNIFF_BYTES)
     if not head.strip():

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from tyrefit.errors import PropertyFileError
+from tyrefit.io.input_files import require_file
 
 #: table sections known without a ``{...}`` header (rows without ``=``)
 TABLE_SECTIONS = frozenset({"SHAPE", "BOTTOMING_CURVE", "DEFLECTION_LOAD_CURVE"})
@@ -242,9 +243,7 @@ def _header_names(text: str) -> tuple[str, ...]:
 def read_tir_text(path: str | Path) -> tuple[str, str, bool]:
     """Read ``path`` → (text, encoding, had BOM); reject missing, empty and binary files."""
     path = Path(path)
-    if not path.is_file():
-        raise PropertyFileError("no such file" if not path.exists() else "not a file",
-                                path=path)
+    require_file(path, "a .tir property file", PropertyFileError)
     try:
         raw = path.read_bytes()
     except OSError as exc:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from tyrefit import models
 from tyrefit.core import Finding
 from tyrefit.io.tir import MDI_KEYS, TirReading, read_tir
 
@@ -56,6 +57,31 @@ class LintReport:
                         "infos": self.count("info")},
             "status": "ok" if self.sound else "errors",
         }
+
+
+def lint_property_file(path: str | Path) -> LintReport:
+    """Check any tyre property file: ``.tir`` (:func:`lint_tir`) or tyrefit's TOML
+    (read strictly, then the model's own checks). Raises
+    :class:`~tyrefit.errors.PropertyFileError` for a file that is not a property file."""
+    from tyrefit.io.property_files import property_kind
+
+    path = Path(path)
+    if property_kind(path) == "tir":
+        return lint_tir(path)
+    from tyrefit.io.toml_props import load_toml
+
+    name, params = load_toml(path)
+    model = models.get(name)
+    report = LintReport(source=str(path), model=name, dialect="tyrefit TOML",
+                        equation_set=f"[model] name = '{name}'")
+    report.defaulted = [n for n in params.spec if n in params.defaulted]
+    findings = [Finding("info", f"{len(report.defaulted)} parameters not in the file take "
+                        "the model's defaults")] if report.defaulted else []
+    if callable(getattr(model, "check", None)):
+        findings += list(model.check(params))
+    order = {s: i for i, s in enumerate(SEVERITIES)}
+    report.findings = sorted(findings, key=lambda f: order[f.severity])
+    return report
 
 
 def lint_tir(path: str | Path) -> LintReport:
