@@ -10,7 +10,7 @@ from typing import Any
 from tyrefit import models
 from tyrefit.core import TyreInputs, TyreModel, TyreOutputs, as_inputs, resolve_options
 from tyrefit.errors import InputError
-from tyrefit.io.input_files import looks_like_path, require_file
+from tyrefit.io.input_files import require_file
 from tyrefit.params import ParameterSet
 
 
@@ -103,7 +103,7 @@ def load(source: str | Path) -> Tyre:
     if not os.path.lexists(text) and models.is_model_name(text):
         model = models.get(text)
         return Tyre(model, default_params(model), source=model.name)
-    if not looks_like_path(text):
+    if not os.path.lexists(text):
         hint = "give a property file path or a model name: " + ", ".join(models.available())
         raise InputError(f"no such tyre file or model '{text}'", hint=hint)
     require_file(path, "a tyre property file")

@@ -36,8 +36,3 @@ def require_file(path: str | Path, what: str,
         raise error(f"not a regular file (a FIFO, device or socket), not {what}", path=path)
     return path
 
-
-def looks_like_path(text: str) -> bool:
-    """True when ``text`` names something on disk (it exists, is a link, or has a folder
-    part or a file suffix) rather than, say, a model name."""
-    return os.path.lexists(text) or os.sep in text or Path(text).suffix != ""
