@@ -221,3 +221,15 @@ def test_odd_paths_as_tyre_give_the_same_message_in_eval_and_check(tmp_path, kin
         result = CliRunner().invoke(cli, args)
         assert result.exit_code == 1, (args, result.output)
         assert expected in result.output and "Traceback" not in result.output
+
+
+def test_a_large_junk_file_stops_early_and_repeated_findings_are_capped(tmp_path):
+    path = tmp_path / "junk.tir"
+    path.write_text("".join(f"junk line {i} without structure\n" for i in range(200_000)))
+    result = CliRunner().invoke(cli, ["check", str(path)])
+    assert result.exit_code == 3
+    lines = result.output.strip().splitlines()
+    assert "not a .tir property file" in lines[0] and "reading stopped" in lines[0]
+    assert len(lines) < 30 and "more lines that do not parse" in result.output
+    result = CliRunner().invoke(cli, ["eval", str(path), "--fz", "1000"])
+    assert result.exit_code == 1 and "not a .tir property file" in result.output

@@ -277,6 +277,10 @@ def parse_tir(path: str | Path) -> TirDocument:
     return doc
 
 
+#: this many lines that do not parse, before any section or entry, end the reading
+JUNK_LINES = 50
+
+
 def parse_tir_text(
     text: str, *, source: str | None = None, encoding: str = "utf-8", bom: bool = False
 ) -> tuple[TirDocument, list[PropertyFileError]]:
@@ -312,6 +316,14 @@ def parse_tir_text(
                     "file truncated (an interrupted download or copy)?"
             problems.append(exc.located(path=source, line=number))
             lines.append(TirLine(number, body, eol, "invalid", section))
+            if len(problems) >= JUNK_LINES and not any(
+                    line.kind in ("section", "entry") for line in lines):
+                problems.insert(0, PropertyFileError(
+                    f"not a .tir property file: none of its first {number} lines is a "
+                    "[SECTION] header or a KEY = value line (reading stopped here)",
+                    path=source, line=number,
+                    hint="a .tir file has [SECTION] headers followed by KEY = value lines"))
+                break
             continue
         if line.kind == "section":
             section = line.section

@@ -20,6 +20,8 @@ from tyrefit.core import Finding
 from tyrefit.io.tir import MDI_KEYS, TirReading, read_tir
 
 SEVERITIES = ("error", "warning", "info")
+#: parse problems listed one by one; the rest are counted in one finding
+MAX_PROBLEMS = 20
 
 
 @dataclass
@@ -94,8 +96,14 @@ def lint_tir(path: str | Path) -> LintReport:
         dialect=selection.dialect.name if selection else None,
         equation_set=selection.reason if selection else None,
     )
+    shown = reading.problems[:MAX_PROBLEMS]
     findings = [Finding("error", p.message, _parameter(p.column), p.line,
-                        {"hint": p.hint} if p.hint else {}) for p in reading.problems]
+                        {"hint": p.hint} if p.hint else {}) for p in shown]
+    if len(reading.problems) > MAX_PROBLEMS:
+        rest = reading.problems[MAX_PROBLEMS:]
+        findings.append(Finding("error", f"... and {len(rest)} more lines that do not "
+                                f"parse (lines {rest[0].line}-{rest[-1].line}; the first "
+                                f"{MAX_PROBLEMS} are shown)", None, rest[0].line))
     if selection is not None:
         findings.append(Finding("info", f"equation set: {selection.reason}"))
         findings += [Finding("info", note) for note in selection.notes]
