@@ -5,7 +5,9 @@ Everything inside is ISO-W (TYDEX W-axis), SI units, angles in radians.
 >>> import tyrefit
 >>> tyre = tyrefit.load("mf61")                  # bundled default MF 6.1 tyre
 >>> out = tyre.evaluate(fz=4000.0, alpha=0.05)
->>> float(out.fy) < 0                             # positive slip angle, negative Fy
+>>> out.fy.shape                                  # outputs are 1-D arrays
+(1,)
+>>> bool(out.fy[0] < 0)                           # positive slip angle, negative Fy
 True
 """
 

@@ -44,3 +44,21 @@ DEFAULT_TYRE_FILE = "mf61_255_55R20.tir"
 def default_tyre_path() -> Path:
     """The bundled default tyre (an MF 6.1 passenger-car tyre)."""
     return tyres_dir() / DEFAULT_TYRE_FILE
+
+
+def measurements_dir() -> Path:
+    """Folder of bundled sample measurements."""
+    return data_dir() / "measurements"
+
+
+def sample_path(name: str = "sample_round_fsae.dat") -> Path:
+    """A bundled sample measurement by file name, from any working folder."""
+    from tyrefit.errors import InputError
+
+    path = measurements_dir() / name
+    if not path.is_file():
+        available = sorted(p.name for p in measurements_dir().iterdir()
+                           if p.suffix.lower() not in (".md", ".json"))
+        raise InputError(f"no bundled sample measurement '{name}'",
+                         hint="bundled: " + ", ".join(available))
+    return path

@@ -8,8 +8,9 @@ from pathlib import Path
 from typing import Any
 
 from tyrefit import models
+from tyrefit.conventions import INPUT_CHANNELS
 from tyrefit.core import TyreInputs, TyreModel, TyreOutputs, as_inputs, resolve_options
-from tyrefit.errors import InputError
+from tyrefit.errors import InputError, did_you_mean
 from tyrefit.io.input_files import require_file
 from tyrefit.params import ParameterSet
 
@@ -68,6 +69,10 @@ class Tyre:
         Magic Formula; see ``tyrefit models show NAME``). ``outputs``: the channels
         wanted (default all; the model computes only what they need where it can).
         """
+        for key in options:
+            if key not in self.model.options and did_you_mean(key, INPUT_CHANNELS):
+                raise InputError(f"unknown input '{key}'",
+                                 hint=did_you_mean(key, INPUT_CHANNELS))
         inputs = self.inputs(fz=fz, kappa=kappa, alpha=alpha, gamma=gamma, phit=phit,
                              vx=vx, p=p, omega=omega, curvature=curvature)
         return self.evaluate_inputs(inputs, outputs=outputs, **options)
