@@ -12,25 +12,25 @@ from tyrefit.conventions import CONVENTIONS, FRAME
 from tyrefit.errors import InputError
 from tyrefit.io.measurements import WRITE_FORMATS, write_measurements
 
-_DEFAULT_CONVENTION = {"native": FRAME, "ttc": "SAE", "tydex": FRAME}
+_DEFAULT_CONVENTION = {"native": FRAME, "ttc": "SAE", "tydex": FRAME, "mat": "SAE"}
 
 
 @click.command("convert")
 @click.argument("input_path", metavar="IN", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False,
                                                                 path_type=Path),
-              help="File to write (.csv or .parquet for native).")
+              help="File to write (.csv or .parquet for native, .mat for mat).")
 @measurement_options
 @click.option("--to", "to", type=click.Choice(WRITE_FORMATS), default="native",
               show_default=True, help="Layout to write.")
 @click.option("--to-convention", metavar="NAME",
               help="Sign convention to write (default: the layout's own: native and tydex "
-              f"ISO-W, ttc SAE; one of {', '.join(CONVENTIONS)}).")
+              f"ISO-W, ttc and mat SAE; one of {', '.join(CONVENTIONS)}).")
 @click.option("--to-side", type=click.Choice(["left", "right"]), default=None,
               help="Write the data mirrored for a right-side tyre.")
 @click.option("--units", "units", multiple=True, metavar="CHANNEL=UNIT",
-              help="Unit of a channel in the output (ttc and tydex), e.g. 'vx=mph' or "
-              "'p=psi'; repeat for several.")
+              help="Unit of a channel in the output (ttc, tydex and mat), e.g. 'vx=mph' "
+              "or 'p=psi'; repeat for several.")
 @overwrite_option
 @quiet_option
 def convert(input_path: Path, output: Path, fmt, mapping, convention, side, to: str,
@@ -41,12 +41,18 @@ def convert(input_path: Path, output: Path, fmt, mapping, convention, side, to: 
     The file is read into tyrefit's frame (ISO-W, SI; every conversion is printed on
     stderr) and written as --to says: native (default) shows exactly what tyrefit
     understood. --convention is the sign convention of IN; --to-convention the one of
-    the output.
+    the output. IN may be native CSV/Parquet, TTC-like text, TYDEX .tdx, MATLAB .mat
+    (consortium channel arrays; v7.3 needs pip install 'tyrefit[mat73]'), a CSV whose
+    header cells carry their units (Fy[N], FZ (kN), alpha_deg) or, with --mapping, any
+    other CSV. --to mat writes the consortium .mat layout (TTC names and units, a
+    channel struct with names and units).
 
     \b
     Examples:
       tyrefit convert run12.dat -o run12.csv
       tyrefit convert run12.dat -o run12.tdx --to tydex
+      tyrefit convert B1965run12.mat -o run12.csv
+      tyrefit convert sweep_units.csv -o sweep.mat --to mat
       tyrefit convert lab.csv --mapping lab.toml -o lab.dat --to ttc --units vx=mph
     """
     measurement = read_data(input_path, fmt, mapping, convention, side, quiet=quiet)

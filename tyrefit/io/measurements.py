@@ -11,6 +11,9 @@ Supported layouts (``format``):
 native    tyrefit's own CSV (+ ``<file>.meta.json`` sidecar) or Parquet (metadata inside)
 ttc       flat-track consortium layout: title line, channel line, units line, data (SAE)
 tydex     TYDEX 1.3 ``.tdx``: ``**HEADER``, ``**CONSTANTS``, ``**MEASURCHANNELS``, ...
+mat       MATLAB ``.mat`` (v5; v7.3 with h5py): one array per channel (:mod:`tyrefit.io.mat`)
+header    CSV/TSV whose header cells carry their units, ``Fy[N]``, ``FZ (kN)``,
+          ``alpha_deg`` (:mod:`tyrefit.io.headers`)
 mapped    any other CSV, described by a TOML mapping file (:mod:`tyrefit.io.mapping`)
 ========  ==============================================================================
 
@@ -46,8 +49,8 @@ from tyrefit.errors import InputError, OutputError, TyrefitError, did_you_mean
 from tyrefit.io.tabular import check_readable, head_lines, sniff_delimiter, split_cells
 from tyrefit.units import SI_SYMBOL, from_si, get_unit
 
-FORMATS = ("native", "ttc", "tydex", "mapped")
-WRITE_FORMATS = ("native", "ttc", "tydex")
+FORMATS = ("native", "ttc", "tydex", "mat", "header", "mapped")
+WRITE_FORMATS = ("native", "ttc", "tydex", "mat")
 
 #: prefixes of channels kept from a source file that have no glossary entry
 EXTRA_PREFIXES = ("ttc_", "tydex_", "x_")
@@ -158,7 +161,7 @@ def read_measurements(
     to the left, the frame of ``.tir`` files).
     """
     path = Path(path)
-    head = check_readable(path)
+    head = sniff(path)
     if format is not None:
         fmt = _format_name(format)
         if fmt == "mapped" and mapping is None:
@@ -186,6 +189,14 @@ def read_measurements(
         from tyrefit.io.tydex import read_tydex
 
         measurement = read_tydex(path, convention=convention, side=side)
+    elif fmt == "mat":
+        from tyrefit.io.mat import read_mat
+
+        measurement = read_mat(path, convention=convention, side=side)
+    elif fmt == "header":
+        from tyrefit.io.headers import read_header_csv
+
+        measurement = read_header_csv(path, convention=convention, side=side)
     else:
         from tyrefit.io.mapping import read_mapped
 
@@ -195,14 +206,27 @@ def read_measurements(
 
 def detect_format(path: Path, head: bytes | None = None) -> tuple[str, str]:
     """Guess the layout of ``path`` → (format, reason). Raise if nothing fits."""
-    head = check_readable(path) if head is None else head
+    from tyrefit.io.headers import header_cells, self_describing
+    from tyrefit.io.mat import mat_version
+
+    head = sniff(path) if head is None else head
     suffix = path.suffix.lower()
+    version = mat_version(head)
+    if version is not None:
+        return "mat", ("HDF5 signature (MATLAB v7.3)" if version == "7.3"
+                       else "'MATLAB 5.0 MAT-file' header")
+    if suffix == ".mat":
+        return "mat", ".mat suffix"
     if head.startswith(b"PAR1") or suffix in (".parquet", ".pq"):
         return "native", "Parquet file"
     lines = head_lines(head, 8)
     upper = "\n".join(lines).upper()
     if suffix == ".tdx" or "**HEADER" in upper or "**MEASURCHANNELS" in upper:
         return "tydex", "TYDEX keywords (**HEADER / **MEASURCHANNELS)"
+    described = self_describing(header_cells(lines[0])) if lines else []
+    if described:
+        return "header", (f"header cells name their units ({', '.join(described[:4])}"
+                          f"{', ...' if len(described) > 4 else ''})")
     if lines:
         cells = split_cells(lines[0], sniff_delimiter(lines[0]))
         known = [c for c in cells if c in GLOSSARY]
@@ -219,14 +243,24 @@ def detect_format(path: Path, head: bytes | None = None) -> tuple[str, str]:
     raise InputError(
         "cannot tell the layout of this file", path=path, line=1,
         hint="tyrefit detects native CSV/Parquet, TTC-like files (title, channel and units "
-        "lines) and TYDEX .tdx; for any other CSV write a mapping file and pass "
+        "lines), TYDEX .tdx, MATLAB .mat and CSVs whose header cells carry units (Fy[N], "
+        "FZ (kN), alpha_deg); for any other CSV write a mapping file and pass "
         "--format mapped --mapping FILE.toml")
+
+
+def sniff(path: Path) -> bytes:
+    """The first bytes of ``path``: MATLAB files as they are, any other file through
+    :func:`tyrefit.io.tabular.check_readable` (missing, empty and binary files raise)."""
+    from tyrefit.io.mat import read_head
+
+    head = read_head(path)
+    return check_readable(path) if head is None else head
 
 
 def _format_name(name: str) -> str:
     key = name.strip().lower()
     aliases = {"csv": "native", "parquet": "native", "tdx": "tydex", "calspan": "ttc",
-               "map": "mapped"}
+               "map": "mapped", "matlab": "mat", "units": "header"}
     key = aliases.get(key, key)
     if key not in FORMATS:
         raise InputError(f"unknown measurement format '{name}'",
@@ -670,15 +704,16 @@ def write_measurements(
     side: str | None = None,
     precision: int | None = None,
 ) -> Path:
-    """Write a measurement in layout ``to`` (``native``, ``ttc`` or ``tydex``), atomically.
+    """Write a measurement in layout ``to`` (``native``, ``ttc``, ``tydex`` or ``mat``),
+    atomically.
 
     ``convention``: sign convention of the output (default: the layout's own: native and
-    TYDEX ISO-W, TTC SAE; native accepts only ISO-W). ``units``: channel → unit of the
-    output (TTC and TYDEX; default their lab units). ``metadata`` is merged over the
-    measurement's own. ``side="right"`` mirrors the data to a right-side tyre.
-    ``precision``: significant digits of the numbers in TTC and TYDEX files, like a lab
-    logger (default: all, so the file reads back exactly). Native CSV gets a
-    ``<file>.meta.json`` sidecar; Parquet keeps the metadata inside.
+    TYDEX ISO-W, TTC and mat SAE; native accepts only ISO-W). ``units``: channel → unit
+    of the output (TTC, TYDEX and mat; default their lab units; mat takes the TTC ones).
+    ``metadata`` is merged over the measurement's own. ``side="right"`` mirrors the data
+    to a right-side tyre. ``precision``: significant digits of the numbers in TTC, TYDEX
+    and mat files, like a lab logger (default: all, so the file reads back exactly).
+    Native CSV gets a ``<file>.meta.json`` sidecar; Parquet keeps the metadata inside.
     """
     measurement = as_measurement(measurement_or_frame)
     if metadata:
@@ -701,6 +736,11 @@ def write_measurements(
 
         return write_ttc(path, measurement, convention=convention or "SAE", units=units,
                          side=side, precision=precision, overwrite=overwrite)
+    if target == "mat":
+        from tyrefit.io.mat import write_mat
+
+        return write_mat(path, measurement, convention=convention or "SAE", units=units,
+                         side=side, precision=precision, overwrite=overwrite)
     from tyrefit.io.tydex import write_tydex
 
     return write_tydex(path, measurement, convention=convention or FRAME, units=units,
@@ -709,7 +749,8 @@ def write_measurements(
 
 def _write_format(name: str) -> str:
     key = name.strip().lower()
-    key = {"csv": "native", "parquet": "native", "tdx": "tydex"}.get(key, key)
+    key = {"csv": "native", "parquet": "native", "tdx": "tydex", "matlab": "mat"}.get(key,
+                                                                                    key)
     if key not in WRITE_FORMATS:
         raise OutputError(f"cannot write layout '{name}'",
                           hint=did_you_mean(name, WRITE_FORMATS)

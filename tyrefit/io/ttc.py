@@ -90,6 +90,12 @@ MARKERS = frozenset({"ET", "SA", "IA", "FX", "FY", "FZ", "MZ", "SR", "SL", "RL",
 #: lines searched for the channel line (title lines above it are kept as the title)
 SEARCH_LINES = 8
 DEFAULT_CONVENTION = "SAE"
+#: what the layout says about the run (also used by the .mat and header-CSV readers)
+LAYOUT_METADATA = {
+    "slip_definition": "kappa = (omega*R_e - V_x)/|V_x| from SL (effective rolling "
+                       "radius); sr from the loaded radius",
+    "moment_reference": "contact",
+}
 
 
 def find_channel_line(lines: list[str]) -> tuple[int, list[str]] | None:
@@ -140,12 +146,7 @@ def read_ttc(path: Path, *, convention: str | None = None,
     channels = _source_channels(names, units, table.columns, notes, path, channel_line + 1)
     conv, origin = _convention(convention, title)
     side = side if side is not None else declared_frame(title)[1]
-    metadata = {
-        "title": title,
-        "slip_definition": "kappa = (omega*R_e - V_x)/|V_x| from SL (effective rolling "
-                           "radius); sr from the loaded radius",
-        "moment_reference": "contact",
-    }
+    metadata = {"title": title, **LAYOUT_METADATA}
     first = channel_line + 2
     return build_measurement(
         channels, path=path, fmt="ttc", convention=conv, convention_origin=origin,
@@ -171,17 +172,17 @@ def write_ttc(
     """
     path = Path(path)
     conv = convention_name(convention)
-    wanted = _output_units(units or {})
+    wanted = output_units(units or {})
     columns = export_columns(measurement, convention=conv, side=side, units=wanted,
                              precision=precision)
-    order = sorted(columns, key=_ttc_order)
-    names = [_ttc_name(n) for n in order]
+    order = sorted(columns, key=ttc_order)
+    names = [ttc_name(n) for n in order]
     header = [
         f"tyrefit {__version__} TTC-like layout | convention: {conv} | side: "
         f"{(side or 'left').lower()} | source: "
         f"{measurement.source.name if measurement.source else 'memory'}",
         "\t".join(names),
-        "\t".join(_unit_cell(columns[n][0]) for n in order),
+        "\t".join(unit_cell(columns[n][0]) for n in order),
     ]
     block = pd.DataFrame({name: columns[name][1] for name in order}, copy=False)
     with atomic_open(path, "wb", overwrite=overwrite) as fh:
@@ -236,11 +237,13 @@ def _source_channels(names: list[str], units: list[str], columns: dict[str, np.n
                                  values=columns[source], line=units_line))
     if kept_extra:
         notes.append("channels without a glossary entry kept: " + ", ".join(kept_extra))
-    return _slip_channels(out, notes, path)
+    return slip_channels(out, notes, path)
 
 
-def _slip_channels(channels: list[SourceChannel], notes: list[str],
-                   path: Path) -> list[SourceChannel]:
+def slip_channels(channels: list[SourceChannel], notes: list[str],
+                  path: Path) -> list[SourceChannel]:
+    """``channels`` with ``kappa`` taken from SL, else derived from SR, RE and RL (see the
+    module docstring); the notes say which."""
     by_name = {c.name: c for c in channels}
     if "kappa" in by_name:
         notes.append(f"kappa from {by_name['kappa'].source} (effective-radius slip)"
@@ -276,7 +279,9 @@ def _convention(given: str | None, title: str) -> tuple[str, str]:
     return DEFAULT_CONVENTION, "TTC layout default"
 
 
-def _output_units(units: Mapping[str, str]) -> dict[str, str]:
+def output_units(units: Mapping[str, str]) -> dict[str, str]:
+    """Glossary name → output unit: the TTC layout units, overridden by ``units`` (keyed
+    by glossary or TTC names)."""
     wanted = {name: unit for name, unit in CHANNELS.values()}
     for key, unit in units.items():
         name = CHANNELS[key.upper()][0] if key.upper() in CHANNELS else key
@@ -291,11 +296,13 @@ def _output_units(units: Mapping[str, str]) -> dict[str, str]:
 _ORDER = {name: i for i, (name, _) in enumerate(CHANNELS.values())}
 
 
-def _ttc_order(name: str) -> tuple[int, str]:
+def ttc_order(name: str) -> tuple[int, str]:
+    """Sort key putting glossary names in the order of the TTC channel table."""
     return (_ORDER.get(name, len(_ORDER)), name)
 
 
-def _ttc_name(name: str) -> str:
+def ttc_name(name: str) -> str:
+    """The TTC channel name written for glossary (or ``ttc_``-prefixed) name ``name``."""
     if name in _TO_TTC:
         return _TO_TTC[name]
     if name.startswith("ttc_"):
@@ -303,5 +310,6 @@ def _ttc_name(name: str) -> str:
     return name.upper()
 
 
-def _unit_cell(unit: str) -> str:
+def unit_cell(unit: str) -> str:
+    """The unit as the layout writes it (``none`` for ratios)."""
     return "none" if unit in ("", "-") else unit
