@@ -118,3 +118,10 @@ def test_an_unloaded_tyre_is_said_to_be_off_the_ground():
     result = CliRunner().invoke(cli, ["eval", "--fz", "-4000", "--alpha", "0.1"])
     assert result.exit_code == 0
     assert "off the ground" in result.output
+
+
+def test_models_show_names_a_wrong_group_with_a_suggestion():
+    result = CliRunner().invoke(cli, ["models", "show", "mf61", "--group", "fy00"])
+    assert result.exit_code == 1
+    assert "no parameter group 'fy00'" in result.output and "fy0" in result.output
+    assert _run("models", "show", "mf61", "--group", "fy0").exit_code == 0

@@ -8,6 +8,7 @@ import math
 import click
 
 from tyrefit import models as registry
+from tyrefit.errors import InputError, did_you_mean
 
 
 @click.group("models", invoke_without_command=True)
@@ -34,11 +35,16 @@ def models(ctx: click.Context, as_json: bool) -> None:
 
 @models.command("show")
 @click.argument("name")
-@click.option("--group", help="Only the parameters of this group.")
+@click.option("--group", help="Only the parameters of this group (e.g. fy0; the groups are "
+              "listed when a wrong one is given).")
 @click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON.")
 def show(name: str, group: str | None, as_json: bool) -> None:
     """Show a model: its parameters (unit, default, bounds, group), options, references."""
     model = registry.get(name)
+    groups = sorted({p.group for p in model.spec.values() if p.group})
+    if group is not None and group not in groups:
+        raise InputError(f"model '{model.name}' has no parameter group '{group}'",
+                         hint=did_you_mean(group, groups) or "groups: " + ", ".join(groups))
     params = [p for p in model.spec.values() if group is None or p.group == group]
     if as_json:
         click.echo(json.dumps({
