@@ -39,8 +39,10 @@ def test_sample_feeds_the_magic_formula_stages():
         assert stages[name]["status"] == "fits", (name, stages[name]["reason"])
     # one pressure and one speed: their terms are listed as kept at their start values
     assert "PPY1" in stages["fy0"]["frozen"] and "QSY3" in stages["my"]["frozen"]
-    # the sample was run at finite sweep rates: the relaxation stage has its series
-    assert stages["relaxation"]["status"] == "fits"
+    # the sample was run at finite sweep rates, but 25 Hz cannot resolve relaxation at
+    # 40 km/h (conditioning/dynamics.py): it is fitted steady, without a relaxation stage
+    assert "relaxation" not in stages
+    assert "25 Hz cannot resolve relaxation" in report["dynamics"]["reason"]
     assert sorted(round(v) for v in report["levels"]["fz"]) == [500, 1000, 1500]
 
 

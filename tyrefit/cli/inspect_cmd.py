@@ -19,7 +19,9 @@ import numpy as np
 from tyrefit.cli.common import note, overwrite_option, quiet_option
 from tyrefit.cli.data_options import measurement_options, read_data
 from tyrefit.conditioning import SEGMENT_CLASSES, ConditionedData, condition, suggest_nominals
+from tyrefit.conditioning.dynamics import detect_dynamics
 from tyrefit.conditioning.levels import LEVEL_CHANNELS
+from tyrefit.conditioning.thermal import thermal_summary
 from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.errors import InputError, did_you_mean
 from tyrefit.fit.qualify import StagePreview, preview
@@ -134,6 +136,8 @@ def inspect_report(conditioned: ConditionedData, model_name: str,
                    if m.has(name)},
         "segments": summary["segments"],
         "segment_counts": counts,
+        "dynamics": detect_dynamics(conditioned).as_dict(),
+        "thermal": thermal_summary(conditioned),
         "model": model_name,
         "stages": {s.name: s.as_dict() for s in stages},
         "nominal": suggest_nominals(conditioned),
@@ -186,6 +190,8 @@ def render_text(report: dict[str, Any], *, list_segments: bool = False) -> str:
             lines.append(f"  {s['id']:>4} {s['class']:<13} {s['start']:9.2f} .. "
                          f"{s['stop']:9.2f} s  {'kept   ' if s['kept'] else 'dropped'}  "
                          f"{s['reason'].removeprefix('kept: ').removeprefix('dropped: ')}")
+    lines.append(f"dynamics  {report['dynamics']['reason']}")
+    lines.extend(thermal_lines(report["thermal"], per_sweep=list_segments))
     lines.append("")
     lines.append(f"fit stages of {report['model']} (dry run: nothing fitted)")
     for name, stage in report["stages"].items():
@@ -208,6 +214,49 @@ def render_text(report: dict[str, Any], *, list_segments: bool = False) -> str:
         lines.append("notes")
         lines.extend(f"  - {text}" for text in report["notes"])
     return "\n".join(lines)
+
+
+def thermal_lines(thermal: dict[str, Any], *, per_sweep: bool = False) -> list[str]:
+    """The pressure and temperature lines of ``inspect`` (:func:`thermal_summary`):
+    per held pressure level its range and largest drift within a sweep; the temperatures
+    over the run (min/median/max) and the tread temperature per sweep (every sweep when
+    ``per_sweep``, else the spread of their medians and the coldest)."""
+    lines = [""] if thermal["pressure"] or thermal["temperature"] else []
+    for entry in thermal["pressure"]:
+        level = ("not held" if entry["level"] is None
+                 else f"level {from_si(entry['level'], 'kPa'):.4g}")
+        text = (f"pressure  [kPa] {level}: {from_si(entry['min'], 'kPa'):.4g} .. "
+                f"{from_si(entry['max'], 'kPa'):.4g}")
+        if entry["drift_per_sweep"] is not None:
+            text += (f"; drift per sweep up to {from_si(entry['drift_per_sweep'], 'kPa'):+.3g}"
+                     f" (segment {entry['drift_sweep']}, {entry['sweeps']} sweeps)")
+        lines.append(text)
+    temperature = thermal["temperature"]
+    if not temperature:
+        return lines
+    shown = [("tread", temperature["tread"])] if temperature["tread"] else []
+    shown += list(temperature["channels"].items())
+    lines.append("temperature [°C] min/median/max over the run: " + ", ".join(
+        f"{name} {_triple(r)}" for name, r in shown))
+    sweeps = temperature["sweeps"]
+    if not sweeps:
+        return lines
+    if per_sweep:
+        lines.extend(f"  {s['id']:>4} {s['class']:<13} {s['start']:9.2f} s  tread "
+                     f"{_triple(s)} °C, drift {s['drift']:+.3g}" for s in sweeps)
+        return lines
+    medians = [s["median"] for s in sweeps]
+    coldest = min(sweeps, key=lambda s: s["median"])
+    worst = max(sweeps, key=lambda s: abs(s["drift"]))
+    lines.append(f"  per sweep ({len(sweeps)}): tread medians {min(medians):.3g} .. "
+                 f"{max(medians):.3g}; coldest segment {coldest['id']} at "
+                 f"{coldest['start']:.1f} s ({_triple(coldest)}); drift within a sweep up "
+                 f"to {worst['drift']:+.3g} (segment {worst['id']}); --segments lists all")
+    return lines
+
+
+def _triple(r: dict[str, Any]) -> str:
+    return "/".join("-" if r[k] is None else f"{r[k]:.3g}" for k in ("min", "median", "max"))
 
 
 def _by_reason(frozen: dict[str, str]) -> dict[str, list[str]]:

@@ -2,7 +2,11 @@
 
 :func:`inspect_figure` returns the matplotlib figure and the arrays it plotted (time and
 channel values in display units, segment spans), so tests and reports can check what
-was drawn. Long runs are thinned to ``max_points`` per channel for drawing.
+was drawn. Long runs are thinned to ``max_points`` per channel for drawing. Lines break
+at time gaps (:func:`gap_breaks`: a step longer than :data:`GAP_FACTOR` times the median
+step): a NaN is drawn after the last sample before each gap. When the run carries
+temperature channels, one panel shows them with the pressure on a second axis (instead
+of a pressure panel of its own).
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from tyrefit.conditioning.thermal import temperature_channels
 from tyrefit.errors import OutputError
 from tyrefit.io.atomic import atomic_path
 from tyrefit.units import from_si
@@ -35,35 +40,81 @@ CLASS_COLOURS = {"alpha_sweep": "#4c72b0", "kappa_sweep": "#dd8452", "combined":
                  "camber_sweep": "#8172b3", "free_rolling": "#cccccc", "warm_up": "#c44e52",
                  "transition": "#ffffff", "step": "#da8bc3"}
 FORMATS = (".png", ".svg", ".pdf")
+#: a time step longer than this many median steps is a gap
+GAP_FACTOR = 3.0
+_TEMPERATURE_STYLES = ("-", "--", ":", "-.")
+
+
+def gap_breaks(t: np.ndarray, stride: int = 1) -> np.ndarray:
+    """Indices into ``t[::stride]`` after which a time gap follows: a step of the full
+    series longer than :data:`GAP_FACTOR` times its median step lies between the sample
+    and the next one drawn."""
+    steps = np.diff(t)
+    if steps.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    gap = steps > GAP_FACTOR * float(np.median(steps))
+    before = np.concatenate([[0], np.cumsum(gap)])  # gaps before each sample
+    drawn = before[::stride]
+    return np.flatnonzero(np.diff(drawn) > 0)
+
+
+def with_breaks(values: np.ndarray, breaks: np.ndarray) -> np.ndarray:
+    """``values`` (float) with a NaN inserted after each index in ``breaks``."""
+    return np.insert(np.asarray(values, dtype=np.float64), breaks + 1, np.nan)
 
 
 def inspect_figure(conditioned: ConditionedData, channels: list[str] | None = None,
                    max_points: int = 20000) -> tuple[Figure, dict[str, Any]]:
-    """Stacked time plots of ``channels`` (default: those of :data:`PANELS` present)."""
+    """Stacked time plots of ``channels`` (default: those of :data:`PANELS` present),
+    and a temperature panel (with the pressure) when the run has temperatures."""
     data = conditioned.measurement.data
     names = [c for c in (channels or list(PANELS)) if c in data.columns]
-    if "t" not in data.columns or not names:
+    temperatures = temperature_channels(data) if channels is None else []
+    if temperatures:
+        names = [c for c in names if c != "p"]
+    if "t" not in data.columns or not (names or temperatures):
         raise OutputError("nothing to plot: the measurement needs t and at least one of "
                           + ", ".join(PANELS))
     stride = max(1, int(np.ceil(data.shape[0] / max_points)))
-    t = data["t"].to_numpy()[::stride]
-    figure, axes = plt.subplots(len(names), 1, sharex=True,
-                                figsize=(11, 1.6 * len(names) + 1), squeeze=False)
+    full_t = data["t"].to_numpy(dtype=np.float64)
+    breaks = gap_breaks(full_t, stride)
+    t = with_breaks(full_t[::stride], breaks)
+    panels = len(names) + (1 if temperatures else 0)
+    figure, axes = plt.subplots(panels, 1, sharex=True,
+                                figsize=(11, 1.6 * panels + 1), squeeze=False)
     spans = conditioned.segments[["start", "stop", "class", "kept"]]
-    arrays: dict[str, Any] = {"t": t, "segments": spans.to_dict("records")}
-    for ax, name in zip(axes[:, 0], names, strict=True):
-        label, unit = PANELS.get(name, (name, ""))
-        values = data[name].to_numpy()[::stride]
-        shown = from_si(values, unit) if unit and unit != "-" else values
-        arrays[name] = shown
+    arrays: dict[str, Any] = {"t": t, "segments": spans.to_dict("records"),
+                              "gaps": int(breaks.size)}
+
+    def shown(name: str, unit: str) -> np.ndarray:
+        values = with_breaks(data[name].to_numpy()[::stride], breaks)
+        return from_si(values, unit) if unit and unit != "-" else values
+
+    for ax in axes[:, 0]:
         for start, stop, cls in zip(spans["start"], spans["stop"], spans["class"],
                                     strict=True):
             if cls != "transition":
                 ax.axvspan(start, stop, color=CLASS_COLOURS.get(cls, "#eeeeee"),
                            alpha=0.25, linewidth=0)
-        ax.plot(t, shown, linewidth=0.6, color="black")
-        ax.set_ylabel(f"{label} [{unit}]")
         ax.grid(True, linewidth=0.3)
+    for ax, name in zip(axes[:, 0], names, strict=False):
+        label, unit = PANELS.get(name, (name, ""))
+        arrays[name] = shown(name, unit)
+        ax.plot(t, arrays[name], linewidth=0.6, color="black")
+        ax.set_ylabel(f"{label} [{unit}]")
+    if temperatures:
+        ax = axes[-1, 0]
+        arrays["temperature"] = {name: shown(name, "") for name in temperatures}
+        for i, (name, values) in enumerate(arrays["temperature"].items()):
+            ax.plot(t, values, linewidth=0.8, color="tab:red",
+                    linestyle=_TEMPERATURE_STYLES[i % len(_TEMPERATURE_STYLES)], label=name)
+        ax.set_ylabel("temperature [°C]")
+        ax.legend(loc="upper left", fontsize="x-small", frameon=False)
+        if "p" in data.columns:
+            arrays["p"] = shown("p", "kPa")
+            twin = ax.twinx()
+            twin.plot(t, arrays["p"], linewidth=0.6, color="tab:blue")
+            twin.set_ylabel("p [kPa]", color="tab:blue")
     axes[-1, 0].set_xlabel("t [s]")
     handles = [plt.Rectangle((0, 0), 1, 1, color=CLASS_COLOURS[c], alpha=0.4)
                for c in CLASS_COLOURS if c != "transition"]
