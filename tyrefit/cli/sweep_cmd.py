@@ -44,6 +44,9 @@ TTC_UNITS = {"alpha_set": "deg", "gamma_set": "deg", "p_set": "kPa", "vs_set": "
 @click.option("--format", "fmt", type=click.Choice(["native", "ttc"]), default=None,
               help="native: ISO-W, SI, glossary names; ttc: TTC-like layout, SAE, lab "
               "units [default: the rig's output format].")
+@click.option("--precision", type=click.IntRange(min=1), default=None, metavar="DIGITS",
+              help="Significant digits of the numbers in a --format ttc file, like a lab "
+              "logger [default: all, so the file reads back exactly].")
 @click.option("--plot", type=click.Path(dir_okay=False),
               help="Plot file: map.png / map.svg (one file per figure, map_<figure>.png) or "
               "map.pdf (all figures, one page each) [default without -o: "
@@ -60,8 +63,8 @@ TTC_UNITS = {"alpha_set": "deg", "gamma_set": "deg", "p_set": "kPa", "vs_set": "
               help="A model evaluation option, e.g. 'turn_slip=true'.")
 @overwrite_option
 @quiet_option
-def sweep(tyre, model_name, rig, programme_name, overrides, output, fmt, plot, steady, seed,
-          ideal, clip, model_options, overwrite, quiet) -> None:
+def sweep(tyre, model_name, rig, programme_name, overrides, output, fmt, precision, plot,
+          steady, seed, ideal, clip, model_options, overwrite, quiet) -> None:
     """Run TYRE (a property file or a model name; default: the bundled MF 6.1 tyre) on a
     virtual rig through a test programme and write the force-moment map a lab would.
 
@@ -76,6 +79,7 @@ def sweep(tyre, model_name, rig, programme_name, overrides, output, fmt, plot, s
       tyrefit sweep tyre.tir --programme full_characterisation -o run.parquet
       tyrefit sweep --rig drum --set drum.radius=1.0 --programme rolling_resistance
       tyrefit sweep --programme consortium_cornering --format ttc -o round1.dat
+      tyrefit sweep --programme consortium_round --set measurement.realism=lab -o raw.dat
     """
     from tyrefit.io.atomic import check_output
     from tyrefit.io.measurements import sidecar_path, write_measurements
@@ -103,12 +107,13 @@ def sweep(tyre, model_name, rig, programme_name, overrides, output, fmt, plot, s
         note(line, quiet)
     refuse_nonfinite(run.data, tyre_obj, f"the {programme.name} programme on "
                      f"{tyre_obj.source or tyre_obj.name}")
-    figures = map_figures(run.data, run.metadata["steps"]) if plot_path else []
+    figures = map_figures(run.with_set_points(), run.metadata["steps"]) if plot_path else []
     if plot_path is not None:
         for target in figure_paths(plot_path, [f.name for f in figures]):
             check_output(target, overwrite=overwrite)
     written = write_measurements(map_path, run.to_measurement(), to=fmt,
                                  units=TTC_UNITS if fmt == "ttc" else None,
+                                 precision=precision if fmt == "ttc" else None,
                                  overwrite=overwrite)
     click.echo(f"wrote {len(run.data)} samples ({run.data['t'].iloc[-1]:.1f} s of rig "
                f"time, {run.metadata['mode']}) to {written.resolve()}")

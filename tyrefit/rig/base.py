@@ -33,6 +33,7 @@ A rig file (see ``rigs/flat_track.toml``, ``rigs/drum.toml`` and ``rigs/README.m
     offset = { fy = "4 N" }
     resolution = { fx = "0.5 N" }                             # quantisation steps
     crosstalk = { fx = { fz = 0.002 } }                       # fx += 0.002 fz
+    realism = "lab"                # lab-realism effects (rig/realism.py), or a table
 
     [output]
     format = "native"              # or "ttc" (SAE, lab units)
@@ -56,6 +57,8 @@ from tyrefit.rig.drum import Drum
 from tyrefit.rig.flat_track import FlatTrack
 from tyrefit.rig.measurement import MEASURED_CHANNELS, MeasurementSettings
 from tyrefit.rig.quantity import parse_quantity
+from tyrefit.rig.realism import KEYS as REALISM_KEYS
+from tyrefit.rig.realism import Realism, parse_realism
 from tyrefit.rig.surface import SurfaceContact, scale_friction
 from tyrefit.rig.tomlfile import check_keys, line_of, parse_toml, read_toml
 from tyrefit.rig.transfer import REFERENCES
@@ -122,6 +125,7 @@ class Rig:
             "resolution": dict(m.resolution),
             "crosstalk": {k: dict(v) for k, v in m.crosstalk.items()},
             "settings": dict(self.settings),
+            **({"realism": m.realism.describe()} if m.realism is not None else {}),
         }
 
 
@@ -230,12 +234,14 @@ SCHEMA: dict[str, dict[str, Reader]] = {
                     "seed": _integer, "noise": _channel_table(non_negative=True),
                     "offset": _channel_table(non_negative=False),
                     "resolution": _channel_table(non_negative=True),
-                    "crosstalk": _crosstalk},
+                    "crosstalk": _crosstalk, "realism": parse_realism},
     "output": {"format": _choice(*OUTPUT_FORMATS)},
 }
 #: tables of free channel keys, where --set may reach one level (two for crosstalk) deeper
 _DEEP = {("measurement", "noise"): 1, ("measurement", "offset"): 1,
          ("measurement", "resolution"): 1, ("measurement", "crosstalk"): 2}
+#: keys that take a value or a table (``realism = "lab"``, ``realism.ripple = false``)
+_VALUE_OR_TABLE = {("measurement", "realism"): ("preset", REALISM_KEYS)}
 
 
 # --------------------------------------------------------------------------------------
@@ -287,6 +293,10 @@ def apply_overrides(doc: dict[str, Any], overrides: Sequence[str]) -> None:
             raise ConfigError(f"--set {key}: [{table}] has no key '{name}'",
                               hint=did_you_mean(name, SCHEMA[table])
                               or "keys: " + ", ".join(SCHEMA[table]))
+        if (table, name) in _VALUE_OR_TABLE:
+            _set_value_or_table(doc.setdefault(table, {}), key, table, parts[1:],
+                                raw.strip())
+            continue
         depth = _DEEP.get((table, name), 0)
         if len(parts) != 2 + depth:
             example = {1: f"{table}.{name}.fy", 2: f"{table}.{name}.fx.fz"}.get(depth, key)
@@ -297,6 +307,29 @@ def apply_overrides(doc: dict[str, Any], overrides: Sequence[str]) -> None:
             if not isinstance(node, dict):
                 raise ConfigError(f"--set {key}: '{part}' is not a table in the rig file")
         node[parts[-1]] = _typed(raw.strip())
+
+
+def _set_value_or_table(node: dict[str, Any], key: str, table: str, parts: Sequence[str],
+                        raw: str) -> None:
+    """``name=value`` sets the table's default key (``preset``) when a table is already
+    there; ``name.sub=value`` turns a value already there into ``{preset: value}``."""
+    name = parts[0]
+    default, keys = _VALUE_OR_TABLE[(table, name)]
+    current = node.get(name)
+    if len(parts) == 1:
+        if isinstance(current, dict):
+            current[default] = _typed(raw)
+        else:
+            node[name] = _typed(raw)
+        return
+    if len(parts) != 2:
+        raise ConfigError(f"--set {key}: expected a key like '{table}.{name}.{keys[1]}'")
+    if parts[1] not in keys:
+        raise ConfigError(f"--set {key}: {name} has no key '{parts[1]}'",
+                          hint=did_you_mean(parts[1], keys) or "keys: " + ", ".join(keys))
+    if not isinstance(current, dict):
+        current = node[name] = {} if current is None else {default: current}
+    current[parts[1]] = _typed(raw)
 
 
 def _typed(text: str) -> Any:
@@ -364,5 +397,6 @@ def _build(doc: dict[str, Any], text: str, source) -> Rig:
         vertical_control=values["control"].get("vertical", "force"),
         limits=Limits(**values["limits"]), measurement=settings,
         output_format=values["output"].get("format", "native"),
-        settings={t: dict(v) for t, v in values.items() if v},
+        settings={t: {k: x.describe() if isinstance(x, Realism) else x
+                      for k, x in v.items()} for t, v in values.items() if v},
         source=str(source) if source is not None else None)

@@ -30,6 +30,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from scipy import signal
 
+from tyrefit.rig.realism import Realism
+
 #: channels the rig's sensors deliver (forces, moments, radius, spin, speed, angles, p)
 MEASURED_CHANNELS = ("fx", "fy", "fz", "mx", "my", "mz", "rl", "omega", "vs", "alpha",
                      "gamma", "p")
@@ -43,7 +45,8 @@ class MeasurementSettings:
     Butterworth low-pass; ``moment_reference`` ``"contact"`` (moments about the contact
     centre C) or ``"wheel_centre"`` (about the wheel centre, forces as the spindle sees
     them); ``seed`` of the noise; per-channel ``noise`` (standard deviation), ``offset``
-    and ``resolution`` (quantisation step) in SI; ``crosstalk[target][source]`` [-].
+    and ``resolution`` (quantisation step) in SI; ``crosstalk[target][source]`` [-];
+    ``realism``: the lab-realism effects (:mod:`tyrefit.rig.realism`; None: none).
     """
 
     sample_rate: float = 100.0
@@ -55,10 +58,11 @@ class MeasurementSettings:
     offset: Mapping[str, float] = field(default_factory=dict)
     resolution: Mapping[str, float] = field(default_factory=dict)
     crosstalk: Mapping[str, Mapping[str, float]] = field(default_factory=dict)
+    realism: Realism | None = None
 
     def ideal(self) -> MeasurementSettings:
         """The same sampling with perfect sensors (no crosstalk, offset, noise, filter,
-        quantisation)."""
+        quantisation); the lab-realism effects stay as set."""
         return replace(self, filter_cutoff=0.0, noise={}, offset={}, resolution={},
                        crosstalk={})
 

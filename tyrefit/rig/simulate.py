@@ -32,6 +32,14 @@ The steps, all vectorised over the whole programme:
    (:mod:`tyrefit.rig.measurement`), and the slips are computed from the *measured*
    kinematics: ``kappa`` with the calibrated ``R_e``, ``sr`` with the loaded radius.
 
+With lab realism on (``[measurement] realism``, :mod:`tyrefit.rig.realism`) the load
+control lags and drifts, the tread heats (one model call at the set points gives its
+heating), and the tyre runs at the actual load and the pressure the heat gives (step 2);
+its friction follows the tread temperature (the model is called once more per friction
+level at the solved, or lagged, slips); the forces carry once-per-revolution ripple and
+an Fx offset before the measurement chain (step 7); then temperatures are added, time
+gaps cut and time stamps repeated, and the truth gains the phase of every sample.
+
 Steady and transient runs share the time base; "steady" means every sample is the
 tyre's steady state at its set points.
 """
@@ -64,8 +72,16 @@ from tyrefit.rig.kinematics import (
 from tyrefit.rig.measurement import measure, segment_bounds
 from tyrefit.rig.programme import Programme
 from tyrefit.rig.ranges import apply_valid_ranges, check_limits, valid_ranges
+from tyrefit.rig.realism import (
+    SET_POINT_COLUMNS,
+    TEMPERATURE_UNITS,
+    LabRun,
+    finish,
+    frictional_power,
+    plan,
+)
 from tyrefit.rig.schedule import Schedule, build_schedule, nominal_values
-from tyrefit.rig.surface import SurfaceContact
+from tyrefit.rig.surface import FRICTION_PARAMETERS, SurfaceContact, scale_friction
 from tyrefit.rig.transfer import reported_loads
 from tyrefit.tyre import Tyre
 
@@ -104,6 +120,14 @@ class RigRun:
     metadata: dict[str, Any]
     notes: tuple[str, ...] = ()
 
+    def with_set_points(self) -> pd.DataFrame:
+        """``data`` with the step and set points of every row (from ``truth`` where a
+        lab-like file leaves them out), for plots."""
+        missing = [c for c in SET_POINT_COLUMNS if c not in self.data and c in self.truth]
+        if not missing:
+            return self.data
+        return self.data.assign(**{c: self.truth[c].to_numpy() for c in missing})
+
     def to_measurement(self):
         """The run as a :class:`tyrefit.io.measurements.Measurement`."""
         from tyrefit.io.measurements import Measurement
@@ -129,8 +153,21 @@ class _Evaluator:
         parts = [self._one(inputs.take(slice(i, i + CHUNK))) for i in range(0, n, CHUNK)]
         return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
-    def _one(self, inputs: TyreInputs) -> dict[str, np.ndarray]:
-        out = self.contact.tyre.evaluate_inputs(inputs, **self.options)
+    def with_friction(self, inputs: TyreInputs, scale: np.ndarray) -> dict[str, np.ndarray]:
+        """The tyre at ``inputs`` with its friction multiplied by ``scale`` [-] per point
+        (one model call per distinct scale)."""
+        levels, inverse = np.unique(scale, return_inverse=True)
+        out: dict[str, np.ndarray] = {}
+        for k, level in enumerate(levels):
+            idx = np.flatnonzero(inverse == k)
+            part = self._one(inputs.take(idx), scale_friction(self.contact.tyre,
+                                                              float(level)))
+            for name, values in part.items():
+                out.setdefault(name, np.empty(len(inputs)))[idx] = values
+        return out
+
+    def _one(self, inputs: TyreInputs, tyre: Tyre | None = None) -> dict[str, np.ndarray]:
+        out = (tyre or self.contact.tyre).evaluate_inputs(inputs, **self.options)
         self.calls += 1
         self.points += len(inputs)
         for name, mask in out.diagnostics.get("clipped", {}).items():
@@ -178,18 +215,25 @@ def simulate(
         changed = {k: np.asarray(v, dtype=float)
                    for k, v in drift(schedule.t, dict(schedule.channels)).items()}
         schedule = replace(schedule, channels={**schedule.channels, **changed})
+    evaluate = _Evaluator(contact, dict(model_options or {}))
+    lab = None
+    if settings.realism is not None:
+        lab = _lab_plan(evaluate, contact, schedule, nominal, settings, seed)
+        schedule = replace(schedule, channels={**schedule.channels, **lab.set_points})
     check_limits(schedule, vars(rig.limits), rig.name)
     notes = list(contact.notes)
     notes += apply_valid_ranges(schedule, valid_ranges(tyre), clip)
     report(0.05, "schedule")
-    evaluate = _Evaluator(contact, dict(model_options or {}))
     steady, calibration = _steady_state(evaluate, schedule, rig, contact, nominal, report,
                                         notes)
+    friction = lab.friction if lab is not None else None
     model_inputs, outputs = steady.inputs, steady.outputs
     if mode == "transient":
-        model_inputs, outputs = _transient(evaluate, schedule, steady)
+        model_inputs, outputs = _transient(evaluate, schedule, steady, friction)
         report(0.85, "transient")
-    run = _report(schedule, settings, steady, outputs, calibration, contact, seed)
+    elif friction is not None:
+        outputs = evaluate.with_friction(model_inputs, friction)
+    run = _report(schedule, settings, steady, outputs, calibration, contact, seed, lab)
     report(0.95, "measurement")
     if evaluate.clipped:
         notes.append("note: the model clipped inputs to its valid range at "
@@ -198,8 +242,38 @@ def simulate(
                    (steady.inputs.kappa, steady.inputs.alpha))
     metadata = _metadata(tyre, rig, programme, schedule, mode, settings, seed, calibration,
                          evaluate)
+    if lab is not None:
+        run, truth, metadata["realism"] = finish(lab, run, truth, steady.inputs.gamma,
+                                                 settings.sample_rate)
+        if lab.tread is not None:
+            metadata["channel_units"] = dict(TEMPERATURE_UNITS)
     report(1.0, "done")
     return RigRun(data=run, truth=truth, metadata=metadata, notes=tuple(notes))
+
+
+def _lab_plan(evaluate: _Evaluator, contact: SurfaceContact, schedule: Schedule, nominal,
+              settings, seed: int | None) -> LabRun:
+    """The lab-realism set points: the tread's heating from one model call at the set
+    points (at the loads the rig reaches, zero slip where the wheel runs free)."""
+    realism = settings.realism
+    model = contact.tyre.model.name
+    if realism.heats and realism.grip and model not in FRICTION_PARAMETERS:
+        raise ConfigError(
+            f"measurement.realism.grip: tyrefit does not know which parameters of model "
+            f"'{model}' hold its friction",
+            hint="--set measurement.realism.grip=false (models with a friction entry: "
+            + ", ".join(FRICTION_PARAMETERS) + ")")
+    ch = schedule.channels
+
+    def heating(fz: np.ndarray) -> np.ndarray:
+        kappa = np.where(np.isfinite(ch["kappa"]), ch["kappa"], 0.0)
+        inputs = _inputs(contact, np.where(np.isfinite(fz), fz, nominal["fz"]), kappa,
+                         ch["alpha"], ch["gamma"], ch["p"], ch["vs"])
+        out = evaluate(inputs)
+        return frictional_power(out["fx"], out["fy"], out["my"], kappa, inputs.alpha,
+                                inputs.vx, _spin(inputs, out))
+
+    return plan(realism, schedule, heating, settings.seed if seed is None else seed)
 
 
 # --------------------------------------------------------------------------------------
@@ -335,9 +409,11 @@ def _note_failures(solution: Solution, schedule: Schedule, notes: list[str]) -> 
 # --------------------------------------------------------------------------------------
 # transient, reporting, metadata
 # --------------------------------------------------------------------------------------
-def _transient(evaluate, schedule: Schedule,
-               steady: Solution) -> tuple[TyreInputs, dict[str, np.ndarray]]:
-    """Slip lag through the model's relaxation lengths, then the model at the lagged slips."""
+def _transient(evaluate, schedule: Schedule, steady: Solution,
+               friction: np.ndarray | None = None
+               ) -> tuple[TyreInputs, dict[str, np.ndarray]]:
+    """Slip lag through the model's relaxation lengths, then the model at the lagged slips
+    (with the per-sample ``friction`` scale when given)."""
     out = steady.outputs
     for name in ("sigma_x", "sigma_y"):
         if name not in out:
@@ -352,15 +428,18 @@ def _transient(evaluate, schedule: Schedule,
             schedule.t[part], inputs.vx[part], inputs.kappa[part], inputs.alpha[part],
             out["sigma_x"][part], out["sigma_y"][part])
     lagged = inputs.replace(kappa=kappa_lag, alpha=alpha_lag, omega=_spin(inputs, out))
+    if friction is not None:
+        return lagged, evaluate.with_friction(lagged, friction)
     return lagged, evaluate(lagged)
 
 
 def _report(schedule: Schedule, settings, steady: Solution,
             outputs: Mapping[str, np.ndarray], calibration: _Calibration,
-            contact: SurfaceContact, seed: int | None) -> pd.DataFrame:
+            contact: SurfaceContact, seed: int | None,
+            lab: LabRun | None = None) -> pd.DataFrame:
     """The channels a lab file holds: set points, measured values, slips from the measured
     kinematics. ``fz_set`` under a programme that sets the spindle height is the load the
-    rig reached there."""
+    rig reached there. ``lab``: ripple and Fx offset added before the measurement chain."""
     ch = schedule.channels
     inputs = steady.inputs
     loads = reported_loads(outputs["fx"], outputs["fy"], outputs["fz"], outputs["mx"],
@@ -368,6 +447,8 @@ def _report(schedule: Schedule, settings, steady: Solution,
                            contact.curvature, settings.moment_reference)
     true = {**loads, "rl": outputs["rl"], "omega": _spin(inputs, steady.outputs),
             "vs": ch["vs"], "alpha": inputs.alpha, "gamma": inputs.gamma, "p": inputs.p}
+    if lab is not None:
+        true = lab.loads(true, schedule.t, true["omega"])
     measured = measure(true, settings, schedule.segment, seed=seed)
     vx = measured["vs"] * np.cos(measured["alpha"])
     re = calibration.re[schedule.block]
