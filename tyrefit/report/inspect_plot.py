@@ -39,10 +39,14 @@ PANELS = {"fz": ("Fz", "N"), "alpha": ("alpha", "deg"), "kappa": ("kappa", "-"),
 CLASS_COLOURS = {"alpha_sweep": "#4c72b0", "kappa_sweep": "#dd8452", "combined": "#55a868",
                  "camber_sweep": "#8172b3", "free_rolling": "#cccccc", "warm_up": "#c44e52",
                  "transition": "#ffffff", "step": "#da8bc3"}
+#: shade of a segment class without a colour of its own
+OTHER_CLASS_COLOUR = "#999999"
 FORMATS = (".png", ".svg", ".pdf")
 #: a time step longer than this many median steps is a gap
 GAP_FACTOR = 3.0
-_TEMPERATURE_STYLES = ("-", "--", ":", "-.")
+#: line colours of the temperature channels, in turn
+TEMPERATURE_COLOURS = ("tab:red", "tab:orange", "tab:brown", "tab:gray", "tab:green",
+                       "tab:purple")
 
 
 def gap_breaks(t: np.ndarray, stride: int = 1) -> np.ndarray:
@@ -94,7 +98,7 @@ def inspect_figure(conditioned: ConditionedData, channels: list[str] | None = No
         for start, stop, cls in zip(spans["start"], spans["stop"], spans["class"],
                                     strict=True):
             if cls != "transition":
-                ax.axvspan(start, stop, color=CLASS_COLOURS.get(cls, "#eeeeee"),
+                ax.axvspan(start, stop, color=CLASS_COLOURS.get(cls, OTHER_CLASS_COLOUR),
                            alpha=0.25, linewidth=0)
         ax.grid(True, linewidth=0.3)
     for ax, name in zip(axes[:, 0], names, strict=False):
@@ -106,8 +110,8 @@ def inspect_figure(conditioned: ConditionedData, channels: list[str] | None = No
         ax = axes[-1, 0]
         arrays["temperature"] = {name: shown(name, "") for name in temperatures}
         for i, (name, values) in enumerate(arrays["temperature"].items()):
-            ax.plot(t, values, linewidth=0.8, color="tab:red",
-                    linestyle=_TEMPERATURE_STYLES[i % len(_TEMPERATURE_STYLES)], label=name)
+            ax.plot(t, values, linewidth=0.8, label=name,
+                    color=TEMPERATURE_COLOURS[i % len(TEMPERATURE_COLOURS)])
         ax.set_ylabel("temperature [°C]")
         ax.legend(loc="upper left", fontsize="x-small", frameon=False)
         if "p" in data.columns:
@@ -116,11 +120,12 @@ def inspect_figure(conditioned: ConditionedData, channels: list[str] | None = No
             twin.plot(t, arrays["p"], linewidth=0.6, color="tab:blue")
             twin.set_ylabel("p [kPa]", color="tab:blue")
     axes[-1, 0].set_xlabel("t [s]")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=CLASS_COLOURS[c], alpha=0.4)
-               for c in CLASS_COLOURS if c != "transition"]
-    figure.legend(handles, [c for c in CLASS_COLOURS if c != "transition"],
-                  loc="upper center", bbox_to_anchor=(0.5, 0.975), ncol=7,
-                  fontsize="small", frameon=False)
+    classes = [c for c in CLASS_COLOURS if c != "transition"]
+    classes += sorted(set(spans["class"]) - set(CLASS_COLOURS))
+    handles = [plt.Rectangle((0, 0), 1, 1, color=CLASS_COLOURS.get(c, OTHER_CLASS_COLOUR),
+                             alpha=0.4) for c in classes]
+    figure.legend(handles, classes, loc="upper center", bbox_to_anchor=(0.5, 0.975),
+                  ncol=min(len(classes), 8), fontsize="small", frameon=False)
     source = conditioned.measurement.source
     figure.suptitle(f"{source.name if source else 'measurement'} (ISO-W)", y=0.995,
                     fontsize="medium")
