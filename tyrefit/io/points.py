@@ -31,13 +31,9 @@ def read_points(path: str | Path, *, angle_unit: str = "rad") -> dict[str, np.nd
         raise InputError("empty file", path=path, hint="the first line must name the columns")
     if b"\x00" in raw[:4096]:
         raise InputError("binary file, not a CSV of operating points", path=path)
-    try:
-        frame = pd.read_csv(path, dtype=str, skipinitialspace=True, keep_default_na=False)
-    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read as CSV: {exc}", path=path) from None
-    frame.columns = [str(c).strip() for c in frame.columns]
-    frame = frame.loc[:, [c for c in frame.columns if c and not c.startswith("Unnamed")]]
-    unknown = [c for c in frame.columns if c not in INPUT_CHANNELS]
+    header = _text_frame(path, nrows=0)
+    names = [c for c in header.columns if c and not c.startswith("Unnamed")]
+    unknown = [c for c in names if c not in INPUT_CHANNELS]
     if unknown:
         c = unknown[0]
         raise InputError(
@@ -45,11 +41,51 @@ def read_points(path: str | Path, *, angle_unit: str = "rad") -> dict[str, np.nd
             hint=did_you_mean(c, INPUT_CHANNELS)
             or "inputs are " + " ".join(INPUT_CHANNELS) + " (ISO-W, SI)",
         )
-    if "fz" not in frame.columns:
+    if "fz" not in names:
         raise InputError("missing column 'fz'", path=path, line=1, column="fz",
                          hint="every operating point needs a vertical load fz [N]")
-    if frame.empty:
+    out = _fast_numbers(path, names)
+    if out is None:
+        out = _checked_numbers(_text_frame(path).loc[:, names], path)
+    if len(out["fz"]) == 0:
         raise InputError("no data rows", path=path)
+    for name in _ANGLES:
+        if name in out:
+            out[name] = _angle_to_rad(out[name], angle_unit, path, name)
+    return out
+
+
+def _text_frame(path: Path, nrows: int | None = None) -> pd.DataFrame:
+    try:
+        frame = pd.read_csv(path, dtype=str, skipinitialspace=True, keep_default_na=False,
+                            nrows=nrows)
+    except (pd.errors.ParserError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read as CSV: {exc}", path=path) from None
+    frame.columns = [str(c).strip() for c in frame.columns]
+    return frame
+
+
+def _fast_numbers(path: Path, names: list[str]) -> dict[str, np.ndarray] | None:
+    """The columns as floats when every cell is a finite number (omega may be missing);
+    None when any cell is not, so the checking reader can say where (a file of 10⁶
+    points reads in about a second this way instead of about ten)."""
+    try:
+        frame = pd.read_csv(path, usecols=lambda c: str(c).strip() in names,
+                            skipinitialspace=True, dtype=np.float64)
+    except (ValueError, pd.errors.ParserError):
+        return None
+    frame.columns = [str(c).strip() for c in frame.columns]
+    out = {name: frame[name].to_numpy() for name in names}
+    for name, values in out.items():
+        finite = np.isfinite(values) if name != "omega" else ~np.isinf(values)
+        if not finite.all():
+            return None
+    return out
+
+
+def _checked_numbers(frame: pd.DataFrame, path: Path) -> dict[str, np.ndarray]:
+    """The text columns of ``frame`` as floats; the first bad cell is an error naming its
+    line and column."""
     out: dict[str, np.ndarray] = {}
     for name in frame.columns:
         text = frame[name].str.strip()
@@ -66,9 +102,6 @@ def read_points(path: str | Path, *, angle_unit: str = "rad") -> dict[str, np.nd
                              path=path, line=i + 2, column=name,
                              hint="fill or remove the operating points with missing values")
         out[name] = values
-    for name in _ANGLES:
-        if name in out:
-            out[name] = _angle_to_rad(out[name], angle_unit, path, name)
     return out
 
 

@@ -19,7 +19,10 @@ Defects handled here, each with a note or a located error:
 
 from __future__ import annotations
 
+import os
 import re
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -347,6 +350,10 @@ def _line_from_parser_error(message: str) -> int | None:
     return int(m.group(1)) if m else None
 
 
+#: rows formatted per block when writing with pyarrow (blocks are formatted in threads)
+WRITE_CHUNK_ROWS = 200_000
+
+
 def write_delimited(fh, frame: pd.DataFrame, *, delimiter: str = "\t",
                     header: bool = False) -> None:
     """Write ``frame`` as delimited text to the binary file ``fh``.
@@ -362,10 +369,25 @@ def write_delimited(fh, frame: pd.DataFrame, *, delimiter: str = "\t",
     except ImportError:
         pa = None
     if pa is not None and not has_missing:
-        table = pa.Table.from_pandas(frame, preserve_index=False)
-        options = pa_csv.WriteOptions(include_header=header, delimiter=delimiter,
-                                      quoting_style="none")
-        pa_csv.write_csv(table, fh, write_options=options)
+        def encode(start: int):
+            block = frame.iloc[start:start + WRITE_CHUNK_ROWS]
+            sink = pa.BufferOutputStream()
+            options = pa_csv.WriteOptions(include_header=header and start == 0,
+                                          delimiter=delimiter, quoting_style="none")
+            pa_csv.write_csv(pa.Table.from_pandas(block, preserve_index=False), sink,
+                             write_options=options)
+            return sink.getvalue()
+
+        # blocks formatted in parallel, written in order, at most 2 per thread in memory
+        workers = max(1, min(4, os.cpu_count() or 1))
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            pending: deque = deque()
+            for start in range(0, max(len(frame), 1), WRITE_CHUNK_ROWS):
+                pending.append(pool.submit(encode, start))
+                if len(pending) > 2 * workers:
+                    fh.write(pending.popleft().result())
+            while pending:
+                fh.write(pending.popleft().result())
         return
     text = frame.to_csv(sep=delimiter, header=header, index=False, na_rep="NaN",
                         lineterminator="\n")
