@@ -89,3 +89,33 @@ def test_sample_rate_makes_time(tmp_path):
     data, mapping_path = _files(tmp_path, mapping=mapping)
     m = read_measurements(data, mapping=mapping_path)
     assert m.data["t"].tolist() == [0.0, 0.02]
+
+
+@pytest.mark.parametrize(("old", "new", "message"), [
+    ("header_line = 1", 'header_line = "one"', "header_line = 'one': must be a whole number"),
+    ("header_line = 1", "header_line = -3", "must lie between 1 and"),
+    ("header_line = 1", "header_line = 99999", "must lie between 1 and"),
+    ('delimiter = ";"', "delimiter = 5", "must be text"),
+    ('delimiter = ";"', 'delimiter = ";;"', "must be 1 character"),
+    ('decimal = ","', 'decimal = ",,"', "must be one of"),
+    ('convention = "SAE"', 'convention = "SAE"\nside = 1', "side = 1: must be text"),
+])
+def test_mapping_values_of_the_wrong_type_are_one_line(tmp_path, old, new, message):
+    data, mapping = _files(tmp_path, mapping=MAPPING.replace(old, new))
+    with pytest.raises(InputError, match=message) as err:
+        read_measurements(data, mapping=mapping)
+    assert err.value.path is not None and err.value.line is not None
+
+
+def test_a_mapping_file_that_is_not_utf8_is_named(tmp_path):
+    data, mapping = _files(tmp_path)
+    mapping.write_bytes(MAPPING.encode() + b"# caf\xe9\n")
+    with pytest.raises(InputError, match="not UTF-8") as err:
+        read_measurements(data, mapping=mapping)
+    assert err.value.line == MAPPING.count("\n") + 1
+
+
+def test_a_section_given_as_a_value_is_one_line(tmp_path):
+    data, mapping = _files(tmp_path, mapping='columns = "x"\n' + MAPPING.split("[columns]")[0])
+    with pytest.raises(InputError, match="'columns' must be a section"):
+        read_measurements(data, mapping=mapping)

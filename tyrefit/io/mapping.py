@@ -63,12 +63,57 @@ _NOMINAL_ALIASES = {"nominal_load": "FNOMIN", "nominal_pressure": "NOMPRES",
                     "speed": "LONGVL", "unloaded_radius": "UNLOADED_RADIUS",
                     "rim_radius": "RIM_RADIUS", "rim_width": "RIM_WIDTH"}
 _SECTIONS = ("file", "constants", "columns")
+#: header lines beyond this are not plausible (a typo, not a layout)
+MAX_HEADER_LINE = 1000
+
+
+def _line_number(value: Any, smallest: int) -> str | None:
+    if isinstance(value, bool) or not isinstance(value, int):
+        return "must be a whole number (a line number, 1 = the first line)"
+    if not smallest <= value <= MAX_HEADER_LINE:
+        return f"must lie between {smallest} and {MAX_HEADER_LINE}"
+    return None
+
+
+def _text(choices: tuple[str, ...] | None = None, length: int | None = None):
+    def check(value: Any) -> str | None:
+        if not isinstance(value, str):
+            return "must be text in quotes"
+        if choices is not None and value.lower() not in choices:
+            return "must be one of " + ", ".join(repr(c) for c in choices)
+        if length is not None and len(value) != length:
+            return f"must be {length} character" + ("s" if length > 1 else "")
+        if not value:
+            return "must not be empty"
+        return None
+    return check
+
+
+#: type and range of each [file] option → a problem text, or None when valid
+_FILE_CHECKS = {
+    "header_line": lambda v: _line_number(v, 1),
+    "units_line": lambda v: _line_number(v, 0),
+    "data_line": lambda v: _line_number(v, 1),
+    "delimiter": _text(length=1),
+    "decimal": _text((".", ",")),
+    "comment": _text(),
+    "convention": _text(),
+    "side": _text(("left", "right")),
+    "sample_rate": lambda v: None if isinstance(v, str) or (
+        isinstance(v, int | float) and not isinstance(v, bool)) else
+    "must be a rate such as \"100 Hz\"",
+}
 
 
 def load_mapping(path: Path) -> dict[str, Any]:
     """Read and validate a mapping file → {"file": ..., "constants": ..., "columns": ...}."""
     check_readable(path)
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_bytes().decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = path.read_bytes()[:exc.start].count(b"\n") + 1
+        raise InputError("the mapping file is not UTF-8 text", path=path, line=line,
+                         hint="save the mapping file as UTF-8") from None
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -79,11 +124,20 @@ def load_mapping(path: Path) -> dict[str, Any]:
             raise InputError(f"unknown section [{key}]", path=path, line=_find(text, key),
                              hint=did_you_mean(key, _SECTIONS) or "use [file], [constants],"
                              " [columns]")
+    for key in _SECTIONS:
+        if key in raw and not isinstance(raw[key], dict):
+            raise InputError(f"'{key}' must be a section [{key}], not a value",
+                             path=path, line=_find(text, key),
+                             hint=f"write [{key}] on a line of its own, then its entries")
     file_opts = dict(raw.get("file", {}))
-    for key in file_opts:
+    for key, value in file_opts.items():
         if key not in _FILE_KEYS:
             raise InputError(f"unknown key '{key}' in [file]", path=path,
                              line=_find(text, key), hint=did_you_mean(key, _FILE_KEYS))
+        problem = _FILE_CHECKS.get(key, lambda v: None)(value)
+        if problem:
+            raise InputError(f"[file] {key} = {value!r}: {problem}", path=path,
+                             line=_find(text, key))
     columns = raw.get("columns")
     if not columns:
         raise InputError("the mapping has no [columns] section", path=path,
