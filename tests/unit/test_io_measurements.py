@@ -140,3 +140,39 @@ def test_reduced_precision_ttc(tmp_path, small):
     assert max(len(c.lstrip("-").replace(".", "").lstrip("0")) for c in row) <= 5
     back = read_measurements(path)
     assert np.allclose(back.data["fz"], small.data["fz"], rtol=1e-4)
+
+
+def test_native_metadata_of_the_wrong_kind_is_one_line(tmp_path):
+    """Sidecars and Parquet metadata: non-UTF-8, wrong types, units other than SI, a
+    folder in place of the sidecar, a 0-row Parquet file."""
+    import pandas as pd
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from tyrefit.errors import InputError
+    from tyrefit.io.measurements import read_measurements
+
+    csv = tmp_path / "m.csv"
+    csv.write_text("t,fz\n0,4000\n0.01,4001\n")
+    side = tmp_path / "m.csv.meta.json"
+    for content, message in ((b'{"frame": "ISO-W", "x": "caf\xe9"}', "not UTF-8"),
+                             (b'{"channel_units": ["N"]}', "'channel_units' must be"),
+                             (b'{"channel_units": {"fz": 1}}', "unit of 'fz'"),
+                             (b'{"units": "imperial"}', "SI units")):
+        side.write_bytes(content)
+        with pytest.raises(InputError, match=message):
+            read_measurements(csv)
+    side.unlink()
+    side.mkdir()
+    with pytest.raises(InputError, match="a folder"):
+        read_measurements(csv)
+    parquet = tmp_path / "m.parquet"
+    table = pa.Table.from_pandas(pd.DataFrame({"t": [0.0], "fz": [1.0]}),
+                                 preserve_index=False)
+    pq.write_table(table.replace_schema_metadata({b"tyrefit": b'{"units": "imperial"}'}),
+                   parquet)
+    with pytest.raises(InputError, match="SI units"):
+        read_measurements(parquet)
+    pq.write_table(table.slice(0, 0), parquet)
+    with pytest.raises(InputError, match="no rows"):
+        read_measurements(parquet)

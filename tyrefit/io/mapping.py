@@ -159,9 +159,11 @@ def read_mapped(path: Path, mapping_path: Path, *, convention: str | None = None
     header_line = int(opts.get("header_line", 1))
     units_line = int(opts.get("units_line", 0))
     lines = head_lines(head, max(header_line, units_line) + 1)
-    if len(lines) < header_line:
-        raise InputError(f"the file has fewer than {header_line} lines", path=path,
-                         hint="check header_line in the mapping")
+    needed = max(header_line, units_line)
+    if len(lines) < needed:
+        raise InputError(f"the file has fewer than {needed} lines", path=path,
+                         hint="check header_line and units_line in the mapping, and "
+                         "whether the file is complete")
     delimiter = opts.get("delimiter") or sniff_delimiter(lines[header_line - 1])
     names = split_cells(lines[header_line - 1], delimiter)
     file_units = (split_cells(lines[units_line - 1], delimiter) if units_line else [])

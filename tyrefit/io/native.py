@@ -24,6 +24,7 @@ import numpy as np
 from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.errors import InputError, OutputError
 from tyrefit.io.atomic import atomic_path, check_output
+from tyrefit.io.input_files import require_file
 from tyrefit.io.measurements import (
     CONDITIONING_COLUMNS,
     Measurement,
@@ -109,16 +110,42 @@ def _read_csv(path: Path, head: bytes, *, convention: str | None,
 
 
 def _read_sidecar(path: Path) -> dict[str, Any]:
+    require_file(path, "a metadata sidecar (JSON)")
+    return _metadata(path.read_bytes(), path, "the metadata sidecar")
+
+
+#: metadata items with a fixed type: key → (type, what it must be)
+_METADATA_TYPES = {"frame": (str, "text (a sign convention such as 'ISO-W')"),
+                   "units": (str, "text ('SI')"),
+                   "channel_units": (dict, "an object of channel → unit text"),
+                   "source_units": (dict, "an object of channel → unit text"),
+                   "source_columns": (dict, "an object")}
+
+
+def _metadata(raw: bytes, path: Path, where: str) -> dict[str, Any]:
+    """The tyrefit metadata JSON of a native file (sidecar or Parquet key), checked."""
     try:
-        meta = json.loads(path.read_text(encoding="utf-8"))
+        meta = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(f"{where} is not UTF-8 text", path=path,
+                         hint="the metadata must be UTF-8 JSON written by tyrefit") from None
     except json.JSONDecodeError as exc:
-        raise InputError(f"invalid JSON: {exc.msg}", path=path, line=exc.lineno,
-                         column=exc.colno) from None
+        raise InputError(f"invalid JSON in {where}: {exc.msg}", path=path,
+                         line=exc.lineno, column=exc.colno) from None
     if not isinstance(meta, dict):
-        raise InputError("the metadata sidecar must hold a JSON object", path=path)
+        raise InputError(f"{where} must hold a JSON object", path=path)
+    for key, (kind, what) in _METADATA_TYPES.items():
+        if key in meta and not isinstance(meta[key], kind):
+            raise InputError(f"{where}: '{key}' must be {what}, not {meta[key]!r:.40}",
+                             path=path)
+    for key in ("channel_units", "source_units"):
+        bad = [k for k, v in meta.get(key, {}).items() if not isinstance(v, str)]
+        if bad:
+            raise InputError(f"{where}: the unit of '{bad[0]}' in '{key}' must be text",
+                             path=path)
     units = meta.get("units", "SI")
     if units != "SI":
-        raise InputError(f"native files are in SI units, the sidecar says '{units}'",
+        raise InputError(f"native files are in SI units, {where} says '{units}'",
                          path=path, hint="read the file with --format mapped and a mapping")
     return meta
 
@@ -186,13 +213,20 @@ def _read_parquet(path: Path, *, convention: str | None, side: str | None) -> Me
     notes: list[str] = []
     metadata: dict[str, Any] = {}
     if raw is not None:
-        metadata = json.loads(raw.decode("utf-8"))
+        metadata = _metadata(raw, path, "the Parquet file's tyrefit metadata")
         notes.append("metadata from the Parquet key-value metadata")
     else:
         notes.append(f"no tyrefit metadata in the Parquet file: read as native ({FRAME}, SI)")
+    names = list(table.column_names)
+    if len(set(names)) != len(names):
+        dup = next(n for n in names if names.count(n) > 1)
+        raise InputError(f"column '{dup}' appears twice", path=path, column=dup)
+    if table.num_rows == 0:
+        raise InputError("the Parquet file has no rows", path=path,
+                         hint="check that the export finished writing")
     columns: dict[str, np.ndarray] = {}
     text: dict[str, np.ndarray] = {}
-    for name in list(table.column_names):
+    for name in names:
         column = table.column(name)
         if name in TEXT_COLUMNS:
             text[name] = column.to_pandas().astype(str).to_numpy()
