@@ -176,3 +176,19 @@ def test_native_metadata_of_the_wrong_kind_is_one_line(tmp_path):
     pq.write_table(table.slice(0, 0), parquet)
     with pytest.raises(InputError, match="no rows"):
         read_measurements(parquet)
+
+
+def test_an_orphan_sidecar_does_not_block_a_new_csv(tmp_path):
+    import pandas as pd
+
+    from tyrefit.errors import OutputError
+    from tyrefit.io.measurements import Measurement, read_measurements, write_measurements
+
+    m = Measurement(data=pd.DataFrame({"t": [0.0, 0.01], "fz": [4000.0, 4001.0]}))
+    out = tmp_path / "out.csv"
+    (tmp_path / "out.csv.meta.json").write_text('{"stale": true}')
+    write_measurements(out, m)
+    assert "stale" not in (tmp_path / "out.csv.meta.json").read_text()
+    assert read_measurements(out).data["fz"].tolist() == [4000.0, 4001.0]
+    with pytest.raises(OutputError, match="exists"):
+        write_measurements(out, m)
