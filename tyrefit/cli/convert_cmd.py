@@ -7,7 +7,12 @@ from pathlib import Path
 import click
 
 from tyrefit.cli.common import note, overwrite_option, quiet_option
-from tyrefit.cli.data_options import measurement_options, read_data
+from tyrefit.cli.data_options import (
+    conditioning_options,
+    measurement_options,
+    read_data,
+    select_measurement,
+)
 from tyrefit.conventions import CONVENTIONS, FRAME
 from tyrefit.errors import InputError
 from tyrefit.io.measurements import WRITE_FORMATS, write_measurements
@@ -21,6 +26,7 @@ _DEFAULT_CONVENTION = {"native": FRAME, "ttc": "SAE", "tydex": FRAME, "mat": "SA
                                                                 path_type=Path),
               help="File to write (.csv or .parquet for native, .mat for mat).")
 @measurement_options
+@conditioning_options
 @click.option("--to", "to", type=click.Choice(WRITE_FORMATS), default="native",
               show_default=True, help="Layout to write.")
 @click.option("--to-convention", metavar="NAME",
@@ -33,7 +39,8 @@ _DEFAULT_CONVENTION = {"native": FRAME, "ttc": "SAE", "tydex": FRAME, "mat": "SA
               "or 'p=psi'; repeat for several.")
 @overwrite_option
 @quiet_option
-def convert(input_path: Path, output: Path, fmt, mapping, convention, side, to: str,
+def convert(input_path: Path, output: Path, fmt, mapping, convention, side, conditioning,
+            to: str,
             to_convention: str | None, to_side: str | None, units: tuple[str, ...],
             overwrite: bool, quiet: bool) -> None:
     """Convert measurement file IN to another layout, unit set and sign convention.
@@ -45,7 +52,9 @@ def convert(input_path: Path, output: Path, fmt, mapping, convention, side, to: 
     (consortium channel arrays; v7.3 needs pip install 'tyrefit[mat73]'), a CSV whose
     header cells carry their units (Fy[N], FZ (kN), alpha_deg) or, with --mapping, any
     other CSV. --to mat writes the consortium .mat layout (TTC names and units, a
-    channel struct with names and units).
+    channel struct with names and units). --keep, --drop, --where (and --outliers,
+    --remove-offsets when given) select the rows written, by the segments of 'tyrefit
+    inspect'; every other row is written as read.
 
     \b
     Examples:
@@ -54,8 +63,14 @@ def convert(input_path: Path, output: Path, fmt, mapping, convention, side, to: 
       tyrefit convert B1965run12.mat -o run12.csv
       tyrefit convert sweep_units.csv -o sweep.mat --to mat
       tyrefit convert lab.csv --mapping lab.toml -o lab.dat --to ttc --units vx=mph
+      tyrefit convert raw.dat -o measured.csv --keep 60: --drop 3,7
     """
     measurement = read_data(input_path, fmt, mapping, convention, side, quiet=quiet)
+    if conditioning:
+        read = len(measurement.notes)
+        measurement = select_measurement(measurement, conditioning)
+        for text in measurement.notes[read:]:
+            note(f"{input_path.name}: {text}", quiet)
     target_convention = to_convention or _DEFAULT_CONVENTION[to]
     path = write_measurements(output, measurement, to=to, convention=target_convention,
                               units=_parse_units(units), side=to_side, overwrite=overwrite)

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from tyrefit.cli.common import note, overwrite_option, quiet_option
-from tyrefit.cli.data_options import measurement_options, read_data
+from tyrefit.cli.data_options import conditioning_options, measurement_options, read_data
 from tyrefit.errors import ResultCheckError
 from tyrefit.units import parse_quantity
 
@@ -28,6 +28,7 @@ _NOMINAL_OPTIONS = (("fnomin", "FNOMIN", "force"), ("r0", "UNLOADED_RADIUS", "le
 @click.option("--stages", help="Run only these stages of the plan, comma-separated "
               "(each must find data: an error, not a skip).")
 @measurement_options
+@conditioning_options
 @click.option("--fnomin", metavar="LOAD", help="Nominal load FNOMIN, e.g. '4 kN'.")
 @click.option("--r0", metavar="RADIUS", help="Unloaded radius, e.g. '316 mm'.")
 @click.option("--nompres", metavar="PRESSURE", help="Nominal pressure, e.g. '2.2 bar'.")
@@ -69,9 +70,10 @@ _NOMINAL_OPTIONS = (("fnomin", "FNOMIN", "force"), ("r0", "UNLOADED_RADIUS", "le
               help="Print the full report (every stage, parameter and correlation) on stdout.")
 @quiet_option
 def fit_cmd(data, model_name, start_path, plan_path, stages, fmt, mapping, convention, side,
-            fnomin, r0, nompres, longvl, points_per_curve, no_average, lowpass_hz, dynamics,
-            width, rim_radius, rim_width, aspect_ratio, tyre_size, allow_mixed, seed, output,
-            dialect, json_path, report_path, overwrite, verbose, quiet) -> None:
+            conditioning, fnomin, r0, nompres, longvl, points_per_curve, no_average,
+            lowpass_hz, dynamics, width, rim_radius, rim_width, aspect_ratio, tyre_size,
+            allow_mixed, seed, output, dialect, json_path, report_path, overwrite, verbose,
+            quiet) -> None:
     """Fit a tyre model to measurement files DATA (native, TTC-like, TYDEX, or any CSV
     with --mapping), stage by stage, and write the fitted property file.
 
@@ -98,6 +100,7 @@ def fit_cmd(data, model_name, start_path, plan_path, stages, fmt, mapping, conve
       tyrefit fit lab.csv --mapping lab.toml --model gim --r0 316mm --json result.json
       tyrefit fit map.csv --start base.tir --stages fy0,mz0 -v
       tyrefit fit run.dat --model mf61 --tyre-size 18x7.5-10 --report fit.html
+      tyrefit fit raw.dat --model mf61 --keep 60: --drop 12 --where temp_surface=50:90
     """
     from tyrefit.fit.session import file_sha256, fit_measurements, resolve_fit
     from tyrefit.io.atomic import check_output
@@ -129,7 +132,7 @@ def fit_cmd(data, model_name, start_path, plan_path, stages, fmt, mapping, conve
                            average_passes=not no_average, lowpass_hz=lowpass_hz,
                            allow_mixed=allow_mixed, seed=seed, dynamics=dynamics,
                            progress=None if quiet else lambda m: note(m),
-                           provenance=provenance)
+                           provenance=provenance, conditioning=conditioning)
     result = run.result
     for text in run.conditioning_notes:
         note(f"conditioning: {text}", quiet)

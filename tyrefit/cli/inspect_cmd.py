@@ -17,7 +17,7 @@ import click
 import numpy as np
 
 from tyrefit.cli.common import note, overwrite_option, quiet_option
-from tyrefit.cli.data_options import measurement_options, read_data
+from tyrefit.cli.data_options import conditioning_options, measurement_options, read_data
 from tyrefit.conditioning import SEGMENT_CLASSES, ConditionedData, condition, suggest_nominals
 from tyrefit.conditioning.dynamics import detect_dynamics
 from tyrefit.conditioning.levels import LEVEL_CHANNELS
@@ -41,6 +41,7 @@ _CORE = ("t", "fz", "alpha", "kappa", "gamma", "p", "vx", "fx", "fy", "mz", "mx"
 @click.command("inspect")
 @click.argument("data", type=click.Path(dir_okay=False, path_type=Path))
 @measurement_options
+@conditioning_options
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
 @click.option("--segments", "list_segments", is_flag=True,
               help="List every segment with why it was kept or dropped.")
@@ -61,7 +62,8 @@ _CORE = ("t", "fz", "alpha", "kappa", "gamma", "p", "vx", "fx", "fy", "mz", "mx"
               help="Fit plan TOML to dry-run instead of the model's built-in plan.")
 @overwrite_option
 @quiet_option
-def inspect(data: Path, fmt, mapping, convention, side, as_json: bool, list_segments: bool,
+def inspect(data: Path, fmt, mapping, convention, side, conditioning, as_json: bool,
+            list_segments: bool,
             plot: Path | None, tolerances: tuple[str, ...], min_hold: float,
             model_name: str, plan_path: Path | None, overwrite: bool, quiet: bool) -> None:
     """Summarise measurement file DATA: channels, levels, segments, feedable fit stages.
@@ -84,8 +86,8 @@ def inspect(data: Path, fmt, mapping, convention, side, as_json: bool, list_segm
     """
     measurement = read_data(data, fmt, mapping, convention, side, quiet=True)
     conditioned = condition(measurement, tolerances=_parse_tolerances(tolerances),
-                            min_hold_time=min_hold)
-    stages = stage_preview(measurement, model_name, plan_path)
+                            min_hold_time=min_hold, **conditioning)
+    stages = stage_preview(measurement, model_name, plan_path, conditioning)
     report = inspect_report(conditioned, model_name, stages)
     if plot is not None:
         from tyrefit.report.inspect_plot import inspect_figure, save_figure
@@ -100,11 +102,15 @@ def inspect(data: Path, fmt, mapping, convention, side, as_json: bool, list_segm
 
 
 def stage_preview(measurement: Measurement, model_name: str,
-                  plan_path: Path | None = None) -> list[StagePreview]:
+                  plan_path: Path | None = None,
+                  conditioning: dict[str, Any] | None = None) -> list[StagePreview]:
     """Dry run of a fit plan (``plan_path``, else the built-in plan of ``model_name``) on
-    ``measurement``, prepared as ``tyrefit fit`` prepares it."""
+    ``measurement``, prepared as ``tyrefit fit`` prepares it (``conditioning``: the
+    conditioning options)."""
     model, _, plan = resolve_fit(model_name, None, plan_path)
-    return preview(model, plan, load_fit_data([measurement]).data)
+    channels = tuple(dict.fromkeys(c for stage in plan.stages for c in stage.channels))
+    return preview(model, plan, load_fit_data([measurement], conditioning=conditioning,
+                                              outlier_channels=channels).data)
 
 
 def inspect_report(conditioned: ConditionedData, model_name: str,
@@ -136,6 +142,8 @@ def inspect_report(conditioned: ConditionedData, model_name: str,
                    if m.has(name)},
         "segments": summary["segments"],
         "segment_counts": counts,
+        "conditioning": {key: summary[key] for key in ("rules", "vertical",
+                                                       "detected_offsets")},
         "dynamics": detect_dynamics(conditioned).as_dict(),
         "thermal": thermal_summary(conditioned),
         "model": model_name,

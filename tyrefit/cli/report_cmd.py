@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from tyrefit.cli.common import note, overwrite_option, quiet_option
-from tyrefit.cli.data_options import measurement_options, read_data
+from tyrefit.cli.data_options import conditioning_options, measurement_options, read_data
 from tyrefit.errors import InputError
 
 
@@ -31,6 +31,7 @@ from tyrefit.errors import InputError
               help="Channels to show, comma-separated (fx, fy, mz, mx, my, rl, re; default: "
               "those the fit is accountable for).")
 @measurement_options
+@conditioning_options
 @click.option("--points-per-curve", type=click.IntRange(5, 10_000), default=40,
               show_default=True, help="Bin each sweep to this many points (as the fit).")
 @click.option("--no-average", is_flag=True,
@@ -44,8 +45,8 @@ from tyrefit.errors import InputError
 @overwrite_option
 @quiet_option
 def report(data_args, data_opts, model_file, compare, result_path, channels, fmt, mapping,
-           convention, side, points_per_curve, no_average, lowpass_hz, output, pdf, overwrite,
-           quiet) -> None:
+           convention, side, conditioning, points_per_curve, no_average, lowpass_hz, output,
+           pdf, overwrite, quiet) -> None:
     """Write one self-contained HTML page (figures inline, no network) comparing the
     fitted tyre --model, and every --compare tyre, with the measurements DATA.
 
@@ -80,7 +81,7 @@ def report(data_args, data_opts, model_file, compare, result_path, channels, fmt
     measurements = [read_data(p, fmt, mapping, convention, side, quiet=quiet) for p in paths]
     prepared = load_fit_data(measurements, points_per_curve=points_per_curve,
                              average_passes=not no_average, lowpass_hz=lowpass_hz,
-                             allow_mixed=True)
+                             allow_mixed=True, conditioning=conditioning)
     provenance = {"command": "tyrefit " + " ".join(sys.argv[1:]) if sys.argv else ""}
     if Path(model_file).is_file():
         provenance["model"] = {"path": model_file, "sha256": file_sha256(model_file)}

@@ -2,14 +2,25 @@
 
 :func:`condition` runs, in order:
 
-1. drop rows with missing values in the channels used (counted per segment);
+1. drop rows with missing values in the channels used (counted per segment); a slip
+   ratio ``kappa`` that is zero throughout while ``sr`` varies is replaced by ``sr``;
 2. detect the held levels of Fz, γ, p, V (:mod:`~tyrefit.conditioning.levels`);
-3. split the run into segments and classify them (:mod:`~tyrefit.conditioning.segments`);
-4. optionally remove outliers (Hampel, :func:`~tyrefit.conditioning.filters.outlier_mask`),
-   load-cell offsets (:mod:`~tyrefit.conditioning.offsets`), and low-pass filter each
-   segment with a zero-phase Butterworth filter;
-5. keep the rows of kept segments and, if asked, bin the sweeps along slip with up and
+3. split the run into segments and classify them (:mod:`~tyrefit.conditioning.segments`:
+   warm-up and cold sweeps, spring-rate ramps, measurement sweeps, ...);
+4. apply the user's selection (:mod:`~tyrefit.conditioning.selection`: time windows,
+   segment ids, channel windows);
+5. remove outliers, judged per channel on the channels asked for, after the wheel's
+   once-per-revolution ripple is taken out
+   (:func:`~tyrefit.conditioning.filters.judge_outliers`);
+6. detect load-cell offsets (:mod:`~tyrefit.conditioning.offsets`: always reported,
+   removed if asked), fit the spring-rate ramps (:mod:`~tyrefit.conditioning.ramps`:
+   ``ConditionedData.vertical``), and low-pass filter each segment if asked;
+7. keep the rows of kept segments and, if asked, bin the sweeps along slip with up and
    down passes averaged (:mod:`~tyrefit.conditioning.binning`).
+
+Every rule says what it did, with counts, in ``notes``, in the segment table
+(``n_dropped``, ``n_deselected``, ``n_outliers``, ``reason``) and in
+:meth:`ConditionedData.summary` (``rules``).
 
 The result, :class:`ConditionedData`, holds the conditioned rows (native frame plus
 ``segment``, ``segment_class`` and the held level of each level channel,
@@ -25,7 +36,7 @@ is for the fit plans' selectors to say (:func:`tyrefit.fit.qualify.preview`).
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -34,7 +45,7 @@ import numpy as np
 import pandas as pd
 
 from tyrefit.conditioning.binning import bin_sweeps
-from tyrefit.conditioning.filters import lowpass, outlier_mask
+from tyrefit.conditioning.filters import OutlierJudgement, judge_outliers, lowpass
 from tyrefit.conditioning.levels import (
     LEVEL_CHANNELS,
     LEVEL_COLUMNS,
@@ -43,12 +54,19 @@ from tyrefit.conditioning.levels import (
     held_level_count,
 )
 from tyrefit.conditioning.nominals import suggest_nominals
-from tyrefit.conditioning.offsets import OFFSET_CHANNELS, Offset, estimate_offsets
+from tyrefit.conditioning.offsets import OFFSET_CHANNELS, Offset, detect_offsets
 from tyrefit.conditioning.offsets import remove_offsets as subtract_offsets
+from tyrefit.conditioning.ramps import SpringRate, spring_rate
 from tyrefit.conditioning.segments import (
     SEGMENT_CLASSES,
     SegmentationSettings,
     segment_run,
+)
+from tyrefit.conditioning.selection import (
+    Selection,
+    apply_selection,
+    check_drop,
+    parse_selection,
 )
 from tyrefit.errors import InputError
 from tyrefit.io.atomic import atomic_open
@@ -61,8 +79,12 @@ __all__ = [
     "ConditionedData",
     "Offset",
     "SegmentationSettings",
+    "Selection",
+    "SpringRate",
     "condition",
     "held_level_count",
+    "parse_selection",
+    "spring_rate",
     "suggest_nominals",
 ]
 
@@ -71,6 +93,8 @@ USED_CHANNELS = ("t", "fz", "kappa", "alpha", "gamma", "p", "vx", "fx", "fy", "m
                  "mz")
 FORCE_CHANNELS = ("fz", "fx", "fy", "mx", "my", "mz")
 FILTERED_CHANNELS = ("fz", "fx", "fy", "mx", "my", "mz", "alpha", "kappa", "gamma")
+#: share of a channel's rows whose removal as outliers is a warning
+OUTLIER_WARNING_SHARE = 0.02
 
 
 @dataclass(frozen=True)
@@ -82,8 +106,12 @@ class ConditionedData:
     row's segment, NaN between levels; binned rows also ``n_avg`` and, per pass,
     ``pass``). ``segments``: one row
     per segment (id, class, start/stop time [s], row_start/row_stop in the source rows,
-    n, n_dropped, n_outliers, levels of fz/gamma/p/vx [SI], slip ranges, kept, reason).
-    ``levels``: the held levels per channel. ``offsets``: load-cell offsets removed.
+    n, n_dropped, n_deselected, n_outliers, levels of fz/gamma/p/vx [SI], slip ranges,
+    kept, reason). ``levels``: the held levels per channel. ``offsets``: load-cell offsets
+    removed; ``detected_offsets``: those found (reported whether removed or not).
+    ``vertical``: vertical stiffness and free radius from the spring-rate ramps
+    (:func:`~tyrefit.conditioning.ramps.spring_rate`; None without ramps and RL).
+    ``rules``: what each rule did, with counts (rows, outliers per channel, selection).
     """
 
     data: pd.DataFrame
@@ -94,6 +122,9 @@ class ConditionedData:
     options: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     offsets: dict[str, Offset] = field(default_factory=dict)
+    detected_offsets: dict[str, Offset] = field(default_factory=dict)
+    vertical: SpringRate | None = None
+    rules: dict[str, Any] = field(default_factory=dict)
 
     def kept(self, *classes: str) -> pd.DataFrame:
         """Rows of the segment table that were kept (of ``classes`` if given)."""
@@ -137,6 +168,12 @@ class ConditionedData:
             "level_details": {name: lv.as_dict() for name, lv in self.levels.items()},
             "segments": [_plain_row(r) for r in self.segments.to_dict("records")],
             "offsets": {k: v.value for k, v in self.offsets.items()},
+            "detected_offsets": {k: {"value": v.value, "n": v.n, "terms": list(v.terms),
+                                     "removed": k in self.offsets}
+                                 for k, v in self.detected_offsets.items()},
+            "vertical": self.vertical.as_dict() if self.vertical else None,
+            "rules": self.rules,
+            "notes": list(self.notes),
             "options": self.options,
         }
 
@@ -147,9 +184,11 @@ def condition(
     tolerances: Mapping[str, float] | None = None,
     min_hold_time: float = 1.0,
     settings: SegmentationSettings | None = None,
-    outliers: bool = True,
+    outliers: bool | float | str = True,
     outlier_threshold: float = 5.0,
     outlier_window: int = 7,
+    outlier_channels: Sequence[str] | None = None,
+    selection: Selection | None = None,
     remove_offsets: bool = False,
     offset_channels: tuple[str, ...] = OFFSET_CHANNELS,
     lowpass_hz: float | None = None,
@@ -163,18 +202,30 @@ def condition(
 
     ``tolerances``: level tolerances [SI] by channel (fz, gamma, p, vx) overriding the
     defaults; ``min_hold_time`` [s]: shortest hold that makes a level. ``outliers``:
-    Hampel filter at ``outlier_threshold`` σ over ``outlier_window`` samples. ``remove_offsets``:
-    subtract load-cell offsets estimated at free rolling. ``lowpass_hz``: zero-phase
-    low-pass cutoff [Hz] (None: off). ``points_per_curve`` / ``average_passes``: bin the
-    sweeps (``average_passes`` alone bins at 50 points). ``include_dropped``: keep the
-    rows of dropped segments in ``data``. ``sample_rate`` [Hz]: builds ``t`` when the
-    measurement has none.
+    True (Hampel at ``outlier_threshold`` σ over ``outlier_window`` samples), a number
+    (that σ), or False / ``"off"``; ``outlier_channels``: the channels judged (default:
+    the force and moment channels present; a fit passes the channels its stages fit).
+    ``selection``: time windows, segment ids and channel windows
+    (:class:`~tyrefit.conditioning.selection.Selection`). ``remove_offsets``: subtract
+    the load-cell offsets estimated at free rolling (they are reported either way).
+    ``lowpass_hz``: zero-phase low-pass cutoff [Hz] (None: off). ``points_per_curve`` /
+    ``average_passes``: bin the sweeps (``average_passes`` alone bins at 50 points).
+    ``include_dropped``: keep the rows of dropped segments in ``data``. ``sample_rate``
+    [Hz]: builds ``t`` when the measurement has none.
     """
-    options = {k: v for k, v in locals().items() if k not in ("measurement", "settings")}
+    sigma = _outlier_sigma(outliers, outlier_threshold)
+    selection = selection or Selection()
+    options = {k: v for k, v in locals().items()
+               if k not in ("measurement", "settings", "selection", "sigma")}
     options["tolerances"] = dict(tolerances or {})
     options["settings"] = (settings or SegmentationSettings()).__dict__.copy()
+    options["outlier_channels"] = list(outlier_channels) if outlier_channels else None
+    options["offset_channels"] = list(offset_channels)
+    options["selection"] = selection.as_dict()
     notes: list[str] = []
+    rules: dict[str, Any] = {}
     frame = _with_time(measurement, sample_rate, notes)
+    frame = _slip_ratio(frame, notes, rules)
     _check_tolerances(tolerances)
     used = [c for c in USED_CHANNELS if c in frame.columns]
     finite = np.ones(frame.shape[0], dtype=bool)
@@ -198,36 +249,68 @@ def condition(
     levels, index = _levels(work, dt, tolerances or {}, min_hold_time, notes)
     slips = {k: work[k].to_numpy() for k in ("alpha", "kappa", "gamma", "fx", "fz")
              if k in work}
+    tread = tread_temperature(work)
+    if tread is not None:
+        slips["temp"] = tread
     labels, table = segment_run(t, slips, index, {k: v.values for k, v in levels.items()},
                                 settings)
     table = _map_rows(table, source_rows, frame.shape[0])
     table["n_dropped"] = _count_in(table, dropped_t)
+
+    check_drop(selection, len(table), source=measurement.source)
+    chosen = apply_selection(work, selection, labels, len(table), source=measurement.source)
+    table.insert(table.columns.get_loc("n_dropped") + 1, "n_deselected",
+                 chosen.per_segment)
+    if selection.drop:
+        drop = table["id"].isin(selection.drop).to_numpy()
+        table.loc[drop, "reason"] = [
+            "dropped (--drop): " + r.removeprefix("kept: ").removeprefix("dropped: ")
+            for r in table.loc[drop, "reason"]]
+        table.loc[drop, "kept"] = False
+    _selection_notes(selection, chosen, table, notes, rules)
     work = work.assign(segment=labels, segment_class=class_column(table, labels),
                        **level_columns(table, labels))
 
-    keep = np.ones(work.shape[0], dtype=bool)
+    in_kept = table["kept"].to_numpy()[labels] & chosen.rows
+    keep = chosen.rows.copy()
     n_outliers = np.zeros(len(table), dtype=np.int64)
-    channels = [c for c in FORCE_CHANNELS if c in work.columns]
-    if outliers and channels:
-        mask = outlier_mask(work, channels, labels, window=outlier_window,
-                            threshold=outlier_threshold)
+    if sigma is not None:
+        channels = [c for c in (outlier_channels or FORCE_CHANNELS) if c in work.columns]
+        judged = judge_outliers(work, channels, labels, t, window=outlier_window,
+                                threshold=sigma)
+        mask = judged.any(work.shape[0]) & chosen.rows
         n_outliers = np.bincount(labels[mask], minlength=len(table))
-        if mask.any():
-            notes.append(f"{int(mask.sum())} outlier rows removed (Hampel, "
-                         f"{outlier_threshold:g} sigma, {outlier_window} samples)")
+        _outlier_notes(judged, mask, in_kept, sigma, outlier_window, notes, rules)
         keep &= ~mask
-    table.insert(table.columns.get_loc("n_dropped") + 1, "n_outliers", n_outliers)
-    table["reason"] = [_annotate(r, d, o) for r, d, o in
-                       zip(table["reason"], table["n_dropped"], n_outliers, strict=True)]
+    else:
+        rules["outliers"] = {"sigma": None, "removed": 0, "channels": {}}
+        notes.append("outliers: not judged (outliers off)")
+    table.insert(table.columns.get_loc("n_deselected") + 1, "n_outliers", n_outliers)
+    table["reason"] = [_annotate(r, d, x, o) for r, d, x, o in
+                       zip(table["reason"], table["n_dropped"], table["n_deselected"],
+                           n_outliers, strict=True)]
+    rules["rows"] = _row_counts(frame.shape[0], dropped_t.size, chosen.rows, keep, in_kept,
+                                table, labels)
     if not include_dropped:
         keep &= table["kept"].to_numpy()[labels]
     if not keep.all():
         work = select_rows(work, keep)
 
+    detected = _offsets(work, table, offset_channels)
     offsets: dict[str, Offset] = {}
-    if remove_offsets:
-        offsets = _offsets(work, table, offset_channels, notes)
+    if remove_offsets and detected and all(o.load_levels >= 2 for o in detected.values()):
+        offsets = detected
         work = subtract_offsets(work, offsets)
+    notes.append(_offset_note(detected, offsets, remove_offsets))
+    result = ConditionedData(data=work, segments=table, levels=levels,
+                             measurement=measurement, sample_rate=rate)
+    vertical = spring_rate(result)
+    if vertical is not None:
+        notes.append(vertical.describe())
+    elif (table["kept"] & (table["class"] == "spring_rate")).any():
+        notes.append("spring-rate ramps found, but no vertical stiffness: "
+                     + ("no rl channel" if "rl" not in work.columns else
+                        "too few rows, or RL does not fall with the load"))
     if lowpass_hz is not None:
         channels = [c for c in FILTERED_CHANNELS if c in work.columns]
         work, short = lowpass(work, channels, work["segment"].to_numpy(),
@@ -242,12 +325,26 @@ def condition(
         notes.append(f"sweeps binned to {n_points} points per curve"
                      + (", up and down passes averaged" if average_passes else
                         ", each pass on its own"))
-    counts = table.loc[table["kept"], "class"].value_counts()
-    notes.append(f"{len(table)} segments, {int(table['kept'].sum())} kept ("
-                 + ", ".join(f"{k} {v}" for k, v in counts.items()) + ")")
-    return ConditionedData(data=work, segments=table, levels=levels,
-                           measurement=measurement, sample_rate=rate, options=options,
-                           notes=notes, offsets=offsets)
+    notes.append(_segment_note(table))
+    return replace(result, data=work, options=options, notes=notes, offsets=offsets,
+                   detected_offsets=detected, vertical=vertical, rules=rules)
+
+
+#: tread temperature channels (their mean is the tread temperature) [°C]
+TREAD_PREFIX = "temp_surface"
+
+
+def tread_temperature(frame: pd.DataFrame) -> np.ndarray | None:
+    """Mean of the tread temperature channels (``temp_surface*``) per row [°C], or None."""
+    names = [c for c in frame.columns if str(c).startswith(TREAD_PREFIX)]
+    if not names:
+        return None
+    values = np.column_stack([frame[c].to_numpy(dtype=np.float64) for c in names])
+    finite = np.isfinite(values)
+    count = finite.sum(axis=1)
+    total = np.where(finite, values, 0.0).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
 
 # --- internals ------------------------------------------------------------------------
@@ -340,29 +437,160 @@ def _count_in(table: pd.DataFrame, times: np.ndarray) -> np.ndarray:
     return np.bincount(where[inside], minlength=len(table))
 
 
-def _annotate(reason: str, dropped: int, outliers: int) -> str:
+def _annotate(reason: str, dropped: int, deselected: int, outliers: int) -> str:
     extra = []
     if dropped:
         extra.append(f"{dropped} rows with missing values dropped")
+    if deselected:
+        extra.append(f"{deselected} rows outside the selection")
     if outliers:
         extra.append(f"{outliers} outlier rows removed")
     return reason + ("; " + ", ".join(extra) if extra else "")
 
 
-def _offsets(work: pd.DataFrame, table: pd.DataFrame, channels: tuple[str, ...],
-             notes: list[str]) -> dict[str, Offset]:
-    free_ids = table.loc[table["kept"] & (table["class"] == "free_rolling"), "id"]
-    free = np.isin(work["segment"].to_numpy(), free_ids.to_numpy())
-    loads = int(table.loc[table["id"].isin(free_ids), "fz"].dropna().round(6).nunique())
-    offsets = estimate_offsets(work, free, load_levels=loads, channels=channels)
-    if not offsets:
-        notes.append(f"offsets not removed: free rolling at {loads} load level(s); an "
-                     "offset cannot be told from the tyre's own residual force with "
-                     "fewer than two")
-    else:
-        notes.append("load-cell offsets removed (free rolling extrapolated to zero load): "
-                     + ", ".join(f"{k} {v.value:.4g}" for k, v in offsets.items()))
-    return offsets
+def _offsets(work: pd.DataFrame, table: pd.DataFrame,
+             channels: tuple[str, ...]) -> dict[str, Offset]:
+    """Offsets detected at free rolling and on the spring-rate ramps (zero slip)."""
+    kept = table.loc[table["kept"]]
+    free_ids = kept.loc[kept["class"] == "free_rolling", "id"].to_numpy()
+    ramp_ids = kept.loc[kept["class"] == "spring_rate", "id"].to_numpy()
+    segment = work["segment"].to_numpy()
+    free = np.isin(segment, np.concatenate([free_ids, ramp_ids]))
+    loads = int(kept.loc[kept["id"].isin(free_ids), "fz"].dropna().round(6).nunique())
+    if ramp_ids.size and np.isin(segment, ramp_ids).any():
+        loads = max(loads, 3)
+    return detect_offsets(work, free, load_levels=loads, channels=channels)
+
+
+def _offset_note(detected: dict[str, Offset], removed: dict[str, Offset],
+                 asked: bool) -> str:
+    if not detected:
+        return "offsets: not detected (no free rolling kept)"
+    units = {"fx": "N", "fy": "N", "fz": "N"}
+    shown = ", ".join(f"{k} {v.value:.4g} {units.get(k, 'N*m')}" for k, v in detected.items())
+    one_level = next(iter(detected.values())).load_levels < 2
+    if removed:
+        return ("load-cell offsets removed (free rolling extrapolated to zero load): "
+                + shown)
+    if one_level and asked:
+        return ("offsets not removed: free rolling at 1 load level; an offset cannot be "
+                "told from the tyre's own residual force with fewer than two (readings at "
+                f"free rolling: {shown})")
+    if one_level:
+        return (f"offsets: readings at free rolling {shown} (one load level: offset and "
+                "the tyre's own force together, not removable)")
+    return (f"offsets at zero load (free rolling extrapolated): {shown} (not removed; "
+            "--remove-offsets removes them)")
+
+
+def _outlier_sigma(outliers: bool | float | str, threshold: float) -> float | None:
+    """The σ of the outlier test, or None when outliers are off."""
+    if isinstance(outliers, str):
+        text = outliers.strip().lower()
+        if text in ("off", "none", "no", "false"):
+            return None
+        if text in ("on", "yes", "true"):
+            return float(threshold)
+        try:
+            outliers = float(text)
+        except ValueError:
+            raise InputError(f"cannot read outliers '{outliers}'",
+                             hint="give 'off' or a threshold in sigma, e.g. 5") from None
+    if outliers is True:
+        return float(threshold)
+    if outliers is False:
+        return None
+    value = float(outliers)
+    if not value > 0:
+        raise InputError(f"the outlier threshold must be positive, not {value:g} sigma",
+                         hint="give 'off' or a threshold in sigma, e.g. 5")
+    return value
+
+
+def _slip_ratio(frame: pd.DataFrame, notes: list[str], rules: dict[str, Any]
+                ) -> pd.DataFrame:
+    """``kappa`` from ``sr`` when ``kappa`` is zero throughout and ``sr`` varies."""
+    if "kappa" not in frame.columns or "sr" not in frame.columns:
+        return frame
+    kappa = frame["kappa"].to_numpy(dtype=np.float64)
+    sr = frame["sr"].to_numpy(dtype=np.float64)
+    finite_sr = sr[np.isfinite(sr)]
+    if (np.any(np.abs(kappa[np.isfinite(kappa)]) > 1e-9) or finite_sr.size == 0
+            or np.ptp(finite_sr) < 1e-3):
+        return frame
+    notes.append(f"kappa is zero throughout while sr varies ({finite_sr.min():.3f}.."
+                 f"{finite_sr.max():.3f}): kappa taken from sr")
+    rules["slip_ratio"] = "kappa from sr (kappa zero throughout)"
+    return frame.assign(kappa=sr)
+
+
+def _selection_notes(selection: Selection, chosen: Any, table: pd.DataFrame,
+                     notes: list[str], rules: dict[str, Any]) -> None:
+    rules["selection"] = {**selection.as_dict(), "rows_left_out": dict(chosen.left_out),
+                          "segments_dropped": list(selection.drop)}
+    for rule, count in chosen.left_out.items():
+        what = ("outside --keep " + ", ".join(
+            f"{'' if lo is None else f'{lo:g}'}:{'' if hi is None else f'{hi:g}'} s"
+            for lo, hi in selection.keep)) if rule == "keep" else f"outside --{rule}"
+        notes.append(f"selection: {count} rows {what}")
+    if selection.drop:
+        rows = int(table.loc[table["id"].isin(selection.drop), "n"].sum())
+        notes.append(f"selection: segment(s) {', '.join(map(str, selection.drop))} dropped "
+                     f"(--drop, {rows} rows)")
+
+
+def _outlier_notes(judged: OutlierJudgement, mask: np.ndarray, in_kept: np.ndarray,
+                   sigma: float, window: int, notes: list[str],
+                   rules: dict[str, Any]) -> None:
+    n_kept = int(np.count_nonzero(in_kept))
+    counts = {name: int(np.count_nonzero(m & in_kept)) for name, m in judged.masks.items()}
+    ripple = (f"ripple at {judged.spin_hz:.3g} Hz (spin from {judged.ripple}, 1st and 2nd "
+              "harmonic) removed first" if judged.ripple else
+              "no spin speed (omega, or vx with rl or re): ripple not removed")
+    rules["outliers"] = {"sigma": sigma, "window": window,
+                         "removed": int(np.count_nonzero(mask & in_kept)),
+                         "removed_all_rows": int(np.count_nonzero(mask)),
+                         "rows_judged": n_kept, "channels": counts,
+                         "shares": {k: (v / n_kept if n_kept else 0.0)
+                                    for k, v in counts.items()},
+                         "not_judged": dict(judged.skipped), "ripple": judged.ripple,
+                         "spin_hz": judged.spin_hz if judged.ripple else None}
+    per_channel = ", ".join(f"{k} {v}" for k, v in counts.items()) or "none"
+    notes.append(f"outliers (Hampel, {sigma:g} sigma, {window} samples; {ripple}): "
+                 f"{int(np.count_nonzero(mask & in_kept))} of {n_kept} kept rows removed "
+                 f"({per_channel})" + ("; not judged: " + "; ".join(
+                     f"{k} {v}" for k, v in judged.skipped.items()) if judged.skipped
+                     else ""))
+    for name, count in counts.items():
+        if n_kept and count > OUTLIER_WARNING_SHARE * n_kept:
+            notes.append(f"WARNING outliers: {name} has {100 * count / n_kept:.1f} % of "
+                         f"its rows removed ({count} of {n_kept}); check the channel, or "
+                         "use --outliers off or a larger threshold")
+
+
+def _row_counts(total: int, missing: int, selected: np.ndarray, keep: np.ndarray,
+                in_kept: np.ndarray, table: pd.DataFrame, labels: np.ndarray
+                ) -> dict[str, Any]:
+    seg_kept = table["kept"].to_numpy()[labels]
+    dropped = table.loc[~table["kept"]].groupby("class")["n"].sum()
+    return {"total": int(total), "missing": int(missing),
+            "deselected": int(np.count_nonzero(~selected)),
+            "outliers": int(np.count_nonzero(in_kept & ~keep)),
+            "in_dropped_segments": {str(k): int(v) for k, v in dropped.items()},
+            "kept": int(np.count_nonzero(keep & seg_kept))}
+
+
+def _segment_note(table: pd.DataFrame) -> str:
+    kept = table.loc[table["kept"]]
+    dropped = table.loc[~table["kept"]]
+    counts = kept["class"].value_counts()
+    text = (f"{len(table)} segments, {len(kept)} kept ("
+            + ", ".join(f"{k} {v}" for k, v in counts.items()) + ")")
+    if len(dropped):
+        by = dropped.groupby("class")["n"].agg(["size", "sum"])
+        text += "; dropped: " + ", ".join(f"{k} {int(r['size'])} ({int(r['sum'])} rows)"
+                                          for k, r in by.iterrows())
+    return text
 
 
 def _plain_row(row: dict[str, Any]) -> dict[str, Any]:

@@ -7,6 +7,11 @@ by least squares with ``y = c0 + c1·Fz (+ c2·Fz² with three or more load leve
 (+ c3·Fz·γ when the camber varies)`` and the intercept ``c0`` is the offset: the reading
 the cell would give at zero load. At least two load levels are needed; with one, an
 offset cannot be told from the tyre's own residual force and nothing is removed.
+
+Offsets are *reported* always (:func:`detect_offsets`): with one load level the
+reading at free rolling (its median) is given for what it is, the offset plus the
+tyre's own force there. Spring-rate ramps (zero slip, the load swept) count as many
+load levels.
 """
 
 from __future__ import annotations
@@ -67,6 +72,27 @@ def estimate_offsets(
         out[name] = Offset(channel=name, value=float(coef[0]), n=int(y.size),
                            load_levels=load_levels, terms=tuple(terms))
     return out
+
+
+def detect_offsets(
+    data: pd.DataFrame,
+    free_rolling: np.ndarray,
+    *,
+    load_levels: int,
+    channels: tuple[str, ...] = OFFSET_CHANNELS,
+) -> dict[str, Offset]:
+    """Offsets of ``channels`` as :func:`estimate_offsets` finds them, or with fewer
+    than two load levels the median reading at free rolling (``terms`` ``("median",)``:
+    offset and the tyre's own force together, not removable)."""
+    if not np.any(free_rolling):
+        return {}
+    if load_levels >= 2:
+        return estimate_offsets(data, free_rolling, load_levels=load_levels,
+                                channels=channels)
+    rows = data.loc[free_rolling]
+    return {name: Offset(channel=name, value=float(np.median(rows[name].to_numpy())),
+                         n=int(rows.shape[0]), load_levels=load_levels, terms=("median",))
+            for name in channels if name in rows.columns}
 
 
 def remove_offsets(data: pd.DataFrame, offsets: dict[str, Offset]) -> pd.DataFrame:

@@ -9,7 +9,12 @@ kappa_sweep       slip-ratio sweep at α ≈ 0 (median |α| ≤ ``alpha_zero``)
 combined          slip-ratio sweep at a fixed α ≠ 0, or slip-angle sweep at a fixed κ ≠ 0
 camber_sweep      inclination moving while load, pressure and speed are held
 free_rolling      held at α ≈ 0, κ ≈ 0
-warm_up           repeated slip oscillations (``warmup_reversals`` or more reversals)
+spring_rate       load ramps at zero slip (vertical stiffness and free radius from RL:
+                  :mod:`~tyrefit.conditioning.ramps`)
+warm_up           tyre conditioning: fast repeated slip sweeps (``warmup_reversals`` or more
+                  swings of at least ``warmup_swing`` of their span, at ``warmup_rate_*`` or
+                  faster), or a measurement sweep on a cold tyre (tread ``cold_margin``
+                  below the median of the measurement sweeps)
 transition        load/pressure/speed between levels, set-point moves and holds at a slip
                   other than zero, slip motions too short or too small for a sweep
 step              a fast slip step followed by a hold (relaxation tests)
@@ -19,18 +24,24 @@ How (all times in seconds, thresholds in :class:`SegmentationSettings`):
 
 1. *Blocks*: runs of constant held levels of Fz, p, V (and γ, see
    :mod:`tyrefit.conditioning.levels`). Rows where Fz, p or V is between levels are
-   transitions; rows where only γ is between levels are a camber sweep if γ covers at
-   least ``min_sweep_gamma`` for ``min_sweep_time``, else a transition.
+   transitions — or spring-rate ramps when Fz covers ``spring_min_span`` of the run's
+   largest load for ``min_sweep_time``, up and down (a one-way load change is a
+   transition), with α and κ held at zero; rows where only γ is
+   between levels are a camber sweep if γ covers at least ``min_sweep_gamma`` for
+   ``min_sweep_time``, else a transition.
 2. *Slip activity* inside a block: α and κ are smoothed (``smooth_time``) and called
    *moving* where their range over a centred ``move_window`` exceeds ``alpha_hold`` /
    ``kappa_hold``. Runs of the state (held / α moving / κ moving / both) shorter than
    ``blip_time`` are absorbed by their neighbours.
 3. Each run is classified from which slip moves, the median of the other one against
    ``alpha_zero`` = 0.3° and ``kappa_zero`` = 0.005 (the pure-slip thresholds of
-   ``mf_fitting.md`` §2), its duration, span and number of direction reversals. A sweep
-   must reverse at least once or cross zero (a one-way set-point ramp is a transition).
-4. Neighbouring transitions (and free-rolling or warm-up runs) are joined; every
-   segment gets ``kept`` and a ``reason``.
+   ``mf_fitting.md`` §2), its duration, span and number of direction reversals — only
+   swings of at least ``warmup_swing`` of the run's span count, so the jitter of a held
+   slip (several small reversals on a κ plateau) is no reversal. A sweep must reverse at
+   least once or cross zero (a one-way set-point ramp is a transition).
+4. Neighbouring transitions (and free-rolling or warm-up runs) are joined; with a tread
+   temperature (``temp``), sweeps run on a cold tyre become ``warm_up``; every segment
+   gets ``kept`` and a ``reason``.
 """
 
 from __future__ import annotations
@@ -40,6 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
+from scipy import signal
 
 from tyrefit.conditioning.filters import (
     moving_average,
@@ -55,13 +67,14 @@ SEGMENT_CLASSES: dict[str, str] = {
     "combined": "slip-ratio sweep at fixed alpha ≠ 0, or slip-angle sweep at fixed kappa ≠ 0",
     "camber_sweep": "inclination sweep with load, pressure and speed held",
     "free_rolling": "held at alpha ≈ 0 and kappa ≈ 0",
-    "warm_up": "repeated slip oscillations (tyre conditioning)",
+    "spring_rate": "load ramps at zero slip (vertical stiffness, free radius)",
+    "warm_up": "tyre conditioning: fast repeated sweeps, or a sweep on a cold tyre",
     "transition": "level changes, set-point moves and holds, too-short motions",
     "step": "fast slip step followed by a hold (relaxation)",
 }
 #: classes that carry fit data (kept when long enough)
 DATA_CLASSES = frozenset({"alpha_sweep", "kappa_sweep", "combined", "camber_sweep",
-                          "free_rolling", "step"})
+                          "free_rolling", "step", "spring_rate"})
 SWEEP_CLASSES = frozenset({"alpha_sweep", "kappa_sweep", "combined", "camber_sweep"})
 _JOINABLE = frozenset({"transition", "free_rolling", "warm_up"})
 _DEG = math.pi / 180.0
@@ -88,6 +101,11 @@ class SegmentationSettings:
     alpha_zero: float = 0.3 * _DEG
     kappa_zero: float = 0.005
     warmup_reversals: int = 6
+    warmup_swing: float = 0.4
+    warmup_rate_alpha: float = 5.0 * _DEG
+    warmup_rate_kappa: float = 0.2
+    cold_margin: float = 20.0
+    spring_min_span: float = 0.5
     step_max_time: float = 1.0
     step_rate_alpha: float = 20.0 * _DEG
     step_rate_kappa: float = 0.5
@@ -122,8 +140,9 @@ def segment_run(
     ``t`` [s] increasing; ``channels``: ``alpha`` [rad], ``kappa`` [-], ``gamma`` [rad]
     (any may be missing), and ``fx``, ``fz`` [N] (optional: without a ``kappa``
     channel, a segment counts as free rolling when its |Fx| is below
-    :data:`FREE_ROLLING_FX` of Fz); ``level_index``: per-row level index (-1 between levels) of
-    the level channels present, ``level_values`` their level values [SI].
+    :data:`FREE_ROLLING_FX` of Fz; Fz also tells spring-rate ramps), ``temp`` [°C]
+    (optional tread temperature: cold sweeps); ``level_index``: per-row level index
+    (-1 between levels) of the level channels present, ``level_values`` their level values [SI].
     """
     s = settings or SegmentationSettings()
     n = t.size
@@ -146,12 +165,16 @@ def segment_run(
     segments: list[_Segment] = []
     for kind, a, b, runs in plan:
         if kind == "levels":
-            segments.append(_Segment(a, b, "transition", ctx.between_levels(a, b)))
+            segments.append(ctx.load_ramp(a, b)
+                            or _Segment(a, b, "transition", ctx.between_levels(a, b)))
         elif kind == "camber":
             segments.append(ctx.camber_or_transition(a, b))
         else:
             segments.extend(ctx.slip_segments(runs))
-    segments = _join(segments)
+    segments = _merge_ramps(_join(segments), ctx)
+    _place_warm_ups(segments)
+    if "temp" in channels:
+        _cold_sweeps(segments, channels["temp"], s)
     labels = np.empty(n, dtype=np.int64)
     for i, seg in enumerate(segments):
         labels[seg.start:seg.stop] = i
@@ -176,6 +199,10 @@ class _Context:
         self.moving_k = (rolling_range(self.smooth["kappa"], nw) > s.kappa_hold
                          if self.has["kappa"] else zeros)
         self.blip = window_samples(s.blip_time, dt)
+        self.n_smooth = ns
+        fz = channels.get("fz")
+        self.fz_max = float(np.nanpercentile(np.abs(fz), 99.0)) if fz is not None and (
+            fz.size) else 0.0
         g = level_index.get("gamma")
         self.gamma_base = int(g.max()) + 2 if g is not None and g.size else 1
 
@@ -202,6 +229,50 @@ class _Context:
         if not names:
             return "levels settling"
         return ", ".join(names) + " between levels"
+
+    def load_ramp(self, a: int, b: int) -> _Segment | None:
+        """A spring-rate segment if Fz ramps over ``spring_min_span`` of the run's
+        largest load for ``min_sweep_time`` or longer while α and κ stay at zero."""
+        s = self.s
+        duration = (b - a) * self.dt
+        if "fz" not in self.raw or duration < s.min_sweep_time or self.fz_max <= 0.0:
+            return None
+        f = moving_average(self.raw["fz"][a:b], self.n_smooth)
+        lo, hi = float(f.min()), float(f.max())
+        if hi - lo < s.spring_min_span * self.fz_max:
+            return None
+        for name, zero, span in (("alpha", s.alpha_zero, s.min_sweep_alpha),
+                                 ("kappa", s.kappa_zero, s.min_sweep_kappa)):
+            if self.has[name]:
+                x = self.smooth[name][a:b]
+                if abs(float(np.median(x))) > zero or float(np.ptp(x)) > span / 2:
+                    return None
+        if not self.has["kappa"] and not self._rolling_fx(a, b):
+            return None
+        if _swing_count(f[::window_samples(0.1, self.dt)], 0.4 * (hi - lo)) == 0:
+            return None          # a one-way load change (loading up at the start)
+        return self.ramp_segment(a, b)
+
+    def ramping(self, seg: _Segment) -> bool:
+        """Whether a free-rolling or transition segment is a load ramp at zero slip (its
+        load moves by ``RAMP_MOVE`` of the run's largest load or more)."""
+        if seg.cls not in ("free_rolling", "transition") or "fz" not in self.raw:
+            return False
+        a, b = seg.start, seg.stop
+        f = moving_average(self.raw["fz"][a:b], self.n_smooth)
+        if float(np.ptp(f)) < RAMP_MOVE * self.fz_max:
+            return False
+        return all(not self.has[name] or abs(float(np.median(self.smooth[name][a:b])))
+                   <= zero for name, zero in (("alpha", self.s.alpha_zero),
+                                              ("kappa", self.s.kappa_zero)))
+
+    def ramp_segment(self, a: int, b: int) -> _Segment:
+        """The ``spring_rate`` segment [a, b) with its reason."""
+        f = moving_average(self.raw["fz"][a:b], self.n_smooth)
+        lo, hi = float(f.min()), float(f.max())
+        ramps = _swing_count(f[::window_samples(0.1, self.dt)], 0.4 * (hi - lo)) + 1
+        return _Segment(a, b, "spring_rate", f"spring-rate ramps: fz {lo:.0f}..{hi:.0f} N "
+                        f"at zero slip ({ramps} ramps in {(b - a) * self.dt:.1f} s)", "fz")
 
     def camber_or_transition(self, a: int, b: int) -> _Segment:
         s = self.s
@@ -314,10 +385,13 @@ class _Context:
                 self._span("kappa", a, b) / s.min_sweep_kappa) else "kappa"
         else:
             name = "alpha" if st == 1 else "kappa"
-        reversals = self._reversals(name, a, b)
-        if reversals >= s.warmup_reversals:
-            return _Segment(a, b, "warm_up", f"{name} oscillating ({reversals} reversals in "
-                            f"{duration:.1f} s): tyre warm-up", name)
+        reversals, rate = self._swings(name, a, b)
+        fast = rate >= (s.warmup_rate_alpha if name == "alpha" else s.warmup_rate_kappa)
+        if reversals >= s.warmup_reversals and fast:
+            shown = (f"{rate / _DEG:.1f} deg/s" if name == "alpha" else f"{rate:.2f} /s")
+            return _Segment(a, b, "warm_up", f"fast repeated {name} sweeps ({reversals} "
+                            f"reversals at {shown} in {duration:.1f} s): tyre conditioning",
+                            name)
         if duration < s.min_sweep_time:
             return _Segment(a, b, "transition", f"{name} moving for {duration:.1f} s only "
                             f"(a sweep needs {s.min_sweep_time:.1f} s)")
@@ -360,18 +434,20 @@ class _Context:
         x = self.smooth[name][a:b]
         return float(x.max() - x.min())
 
-    def _reversals(self, name: str, a: int, b: int) -> int:
-        """Direction reversals of the smoothed signal, sampled every ~0.1 s."""
+    def _swings(self, name: str, a: int, b: int) -> tuple[int, float]:
+        """Direction reversals of the smoothed signal (sampled every ~0.1 s) that swing
+        by ``warmup_swing`` of its span or more, and the rate along those swings [1/s]:
+        the jitter of a held slip neither reverses nor adds rate."""
         if not self.has[name]:
-            return 0
-        stride = window_samples(0.1, self.dt)
-        x = self.smooth[name][a:b:stride]
+            return 0, 0.0
+        x = self.smooth[name][a:b:window_samples(0.1, self.dt)]
         if x.size < 3:
-            return 0
+            return 0, 0.0
         hold = self.s.alpha_hold if name == "alpha" else self.s.kappa_hold
-        step = np.diff(x)
-        direction = np.sign(step[np.abs(step) > hold / 5.0])
-        return int(np.count_nonzero(direction[1:] != direction[:-1]))
+        extremes = _extremes(x, max(self.s.warmup_swing * float(np.ptp(x)), hold))
+        path = x[np.concatenate([[0], extremes, [x.size - 1]])]
+        return int(extremes.size), float(np.abs(np.diff(path)).sum()) / (
+            (b - a) * self.dt)
 
     # --- the table --------------------------------------------------------------------
 
@@ -417,6 +493,93 @@ class _Context:
         rows["kept"] = np.array(kept, dtype=bool)
         rows["reason"] = reasons
         return pd.DataFrame(rows, columns=list(TABLE_COLUMNS))
+
+
+def _extremes(x: np.ndarray, prominence: float) -> np.ndarray:
+    """Indices of the peaks and troughs of ``x`` standing out by ``prominence``, in order."""
+    peaks, _ = signal.find_peaks(x, prominence=prominence)
+    troughs, _ = signal.find_peaks(-x, prominence=prominence)
+    return np.sort(np.concatenate([peaks, troughs]))
+
+
+def _swing_count(x: np.ndarray, prominence: float) -> int:
+    return int(_extremes(x, prominence).size) if x.size >= 3 else 0
+
+
+#: longest free-rolling or transition stretch between two spring-rate segments that
+#: joins them (the turn of a ramp through a held load) [s]
+RAMP_JOIN_TIME = 3.0
+#: a free-rolling or transition stretch next to a ramp whose load moves by this share of
+#: the run's largest load is part of the ramps
+RAMP_MOVE = 0.08
+
+
+def _merge_ramps(segments: list[_Segment], ctx: _Context) -> list[_Segment]:
+    """Join spring-rate segments with the stretches around and between them that are
+    part of the ramps: free-rolling or transition segments at zero slip whose load moves
+    by ``RAMP_MOVE`` of the run's largest load or more, and short ones (``RAMP_JOIN_TIME``)
+    between two ramps (a ramp turning at a held load makes the detector see a level)."""
+    if not any(g.cls == "spring_rate" for g in segments):
+        return segments
+    ramp = [g.cls == "spring_rate" or ctx.ramping(g) for g in segments]
+    for i in range(1, len(segments) - 1):
+        short = (segments[i].stop - segments[i].start) * ctx.dt <= RAMP_JOIN_TIME
+        if (short and segments[i].cls in ("free_rolling", "transition")
+                and segments[i - 1].cls == "spring_rate"
+                and segments[i + 1].cls == "spring_rate"):
+            ramp[i] = True
+    out: list[_Segment] = []
+    i = 0
+    while i < len(segments):
+        j = i
+        while j < len(segments) and ramp[j]:
+            j += 1
+        if j > i and any(g.cls == "spring_rate" for g in segments[i:j]):
+            out.append(ctx.ramp_segment(segments[i].start, segments[j - 1].stop))
+            i = j
+        else:
+            out.extend(segments[i:max(j, i + 1)])
+            i = max(j, i + 1)
+    return out
+
+
+def _place_warm_ups(segments: list[_Segment]) -> None:
+    """Say where each warm-up stands: at the run's start, or before the sweeps after it."""
+    seen_sweep = False
+    for i, seg in enumerate(segments):
+        if seg.cls in SWEEP_CLASSES:
+            seen_sweep = True
+        elif seg.cls == "warm_up":
+            where = ("at the run's start" if not seen_sweep else
+                     "before the sweeps that follow" if any(
+                         g.cls in SWEEP_CLASSES for g in segments[i + 1:]) else
+                     "after the last sweep")
+            seg.reason = f"{seg.reason}, {where}"
+
+
+def _cold_sweeps(segments: list[_Segment], temp: np.ndarray,
+                 s: SegmentationSettings) -> None:
+    """Sweeps whose median tread temperature lies ``cold_margin`` or more below the
+    median of the sweeps' medians become ``warm_up`` (a cold tyre is conditioning)."""
+    sweeps = [g for g in segments if g.cls in SWEEP_CLASSES]
+    if len(sweeps) < 2:
+        return
+    medians = np.array([np.nanmedian(temp[g.start:g.stop]) if np.isfinite(
+        temp[g.start:g.stop]).any() else np.nan for g in sweeps])
+    if not np.isfinite(medians).any():
+        return
+    reference = float(np.nanmedian(medians))
+    threshold = reference - s.cold_margin
+    warm = medians[np.isfinite(medians) & (medians >= threshold)]
+    if warm.size == 0:
+        return
+    for seg, median in zip(sweeps, medians, strict=True):
+        if np.isfinite(median) and median < threshold:
+            seg.reason = (f"cold tyre: tread {median:.0f} °C, measurement sweeps "
+                          f"{warm.min():.0f}–{warm.max():.0f} °C (cold below "
+                          f"{threshold:.0f} °C: {s.cold_margin:g} K under their median "
+                          f"{reference:.0f} °C); was {seg.cls}: {seg.reason}")
+            seg.cls = "warm_up"
 
 
 def _segment_level(index: np.ndarray | None, values: np.ndarray | None,

@@ -55,18 +55,25 @@ def load_fit_data(
     average_passes: bool = True,
     lowpass_hz: float | None = None,
     allow_mixed: bool = False,
+    conditioning: Mapping[str, Any] | None = None,
+    outlier_channels: Sequence[str] | None = None,
 ) -> PreparedData:
     """Condition every measurement twice (binned for steady stages, unbinned for
     transient ones) and join them into one :class:`FitData` (each file its own time
     series). Files of different tyres (:func:`tyre_identity`) are an error unless
-    ``allow_mixed``."""
+    ``allow_mixed``. ``conditioning``: more keyword arguments of
+    :func:`~tyrefit.conditioning.condition` (outliers, selection, remove_offsets);
+    ``outlier_channels``: the channels judged for outliers (the fit's)."""
+    extra = {**(conditioning or {})}
+    if outlier_channels is not None:
+        extra["outlier_channels"] = tuple(outlier_channels)
     parts, notes = [], []
     suggestions: dict[str, dict] = {}
     identities: list[tuple[str, dict[str, Any]]] = []
     for m in measurements:
         binned = condition(m, points_per_curve=points_per_curve,
-                           average_passes=average_passes, lowpass_hz=lowpass_hz)
-        series = condition(m, lowpass_hz=lowpass_hz)
+                           average_passes=average_passes, lowpass_hz=lowpass_hz, **extra)
+        series = condition(m, lowpass_hz=lowpass_hz, **extra)
         source = {"path": str(m.source) if m.source else None, "format": m.format}
         if m.source and Path(m.source).is_file():
             source["sha256"] = file_sha256(m.source)
@@ -190,12 +197,17 @@ def fit_measurements(
     dynamics: str = "auto",
     progress: Callable[[str], None] | None = None,
     provenance: Mapping[str, Any] | None = None,
+    conditioning: Mapping[str, Any] | None = None,
 ) -> FitRun:
     """Condition, start and fit measurements already read (the path behind both
-    ``tyrefit fit`` and :func:`fit_files`)."""
+    ``tyrefit fit`` and :func:`fit_files`); outliers are judged on the channels the
+    plan's stages fit. ``conditioning``: more keyword arguments of
+    :func:`~tyrefit.conditioning.condition`."""
+    fitted = tuple(dict.fromkeys(c for stage in plan.stages for c in stage.channels))
     prepared = load_fit_data(measurements, points_per_curve=points_per_curve,
                              average_passes=average_passes, lowpass_hz=lowpass_hz,
-                             allow_mixed=allow_mixed)
+                             allow_mixed=allow_mixed, conditioning=conditioning,
+                             outlier_channels=fitted)
     result, notes = run_fit(model, prepared, plan, start, nominal=nominal, geometry=geometry,
                             seed=seed, dynamics=dynamics, progress=progress,
                             provenance=provenance)
