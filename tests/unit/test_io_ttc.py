@@ -153,7 +153,8 @@ def test_pressure_in_psi_declared_kpa(tmp_path):
 def test_duplicate_and_backwards_time(tmp_path):
     m = read_measurements(_write(tmp_path, _file(ROW1, ROW1, ROW2)))
     assert len(m) == 2
-    assert any("1 rows repeat the time stamp" in n and "line 5" in n for n in m.notes)
+    assert any("1 rows repeat the row before exactly" in n and "line 5" in n
+               for n in m.notes)
     with pytest.raises(InputError) as err:
         read_measurements(_write(tmp_path, _file(ROW2, ROW1), name="b.dat"))
     assert err.value.line == 5 and "time goes backwards" in str(err.value)
@@ -171,3 +172,28 @@ def test_right_side_tyre_is_mirrored(tmp_path):
     assert m.data["alpha"].iloc[0] == pytest.approx(2.0 * DEG)
     assert m.data["fy"].iloc[0] == -800.0 and m.data["gamma"].iloc[0] == pytest.approx(-DEG)
     assert any("right-side tyre mirrored" in n for n in m.notes)
+
+
+def test_time_stamps_printed_coarsely_keep_every_row(tmp_path):
+    """ET printed with one decimal at 100 Hz: ten rows share each stamp. Every row is
+    kept and time is rebuilt from the sample period (the rows were dropped before)."""
+    import pandas as pd
+
+    from tyrefit.io.measurements import Measurement, write_measurements
+
+    n = 400
+    t = np.arange(n) * 0.01
+    frame = pd.DataFrame({"t": t, "fz": 1000 + 50 * np.sin(t), "alpha": 0.01 * np.sin(3 * t),
+                          "fy": -800 * np.sin(3 * t)})
+    path = write_measurements(tmp_path / "fine.dat", Measurement(data=frame), to="ttc")
+    lines = path.read_text().splitlines()
+    head = next(i for i, line in enumerate(lines) if line.startswith("ET"))
+    coarse = lines[:head + 2] + [f"{float(r.split(chr(9))[0]):.1f}" + r[r.index(chr(9)):]
+                                 for r in lines[head + 2:]]
+    (tmp_path / "coarse.dat").write_text("\n".join(coarse) + "\n")
+    m = read_measurements(tmp_path / "coarse.dat")
+    assert len(m) == n
+    rebuilt = m.data["t"].to_numpy()
+    assert np.allclose(np.diff(rebuilt), 0.01)          # the sample period, every row
+    assert np.max(np.abs(rebuilt - t)) < 0.005          # within half a stamp step
+    assert any("time is rebuilt from the sample period (0.01 s" in note for note in m.notes)

@@ -651,16 +651,62 @@ def _check_time(frame: pd.DataFrame, *, path: Path | None, notes: list[str],
             f"{backwards.size} such places)",
             path=path, line=_line(line_of, row), column=source,
             hint="the file may join several runs: split it, or sort the rows by time")
-    duplicate = np.flatnonzero(step == 0) + 1
-    if duplicate.size:
+    repeated = np.flatnonzero(step == 0) + 1
+    if repeated.size == 0:
+        return frame
+    numeric = frame.select_dtypes("number").to_numpy(dtype=np.float64)
+    same = np.all((numeric[repeated] == numeric[repeated - 1])
+                  | (np.isnan(numeric[repeated]) & np.isnan(numeric[repeated - 1])), axis=1)
+    first = _line(line_of, int(repeated[0]))
+    where = f" (first at line {first})" if first is not None else ""
+    if same.any():
         keep = np.ones(t.size, dtype=bool)
-        keep[duplicate] = False
-        first = _line(line_of, int(duplicate[0]))
-        where = f" (first at line {first})" if first is not None else ""
-        notes.append(f"{duplicate.size} rows repeat the time stamp of the row before"
-                     f"{where}: dropped")
+        keep[repeated[same]] = False
+        notes.append(f"{int(same.sum())} rows repeat the row before exactly (time stamp "
+                     f"and every value){where}: dropped")
         frame = frame.loc[keep].reset_index(drop=True)
+        t = frame["t"].to_numpy()
+    distinct = int(np.count_nonzero(~same))
+    if distinct:
+        t, period = spread_repeated_stamps(t)
+        notes.append(f"{distinct} rows carry the time stamp of the row before but other "
+                     f"values{where}: a clock-resolution artefact; their time is rebuilt "
+                     f"from the sample period ({period:.4g} s, {1 / period:.4g} Hz) and the "
+                     "rows are kept")
+        frame = frame.assign(t=t)
     return frame
+
+
+def spread_repeated_stamps(t: np.ndarray) -> tuple[np.ndarray, float]:
+    """Time [s] rebuilt where rows share a time stamp → (t, sample period [s]).
+
+    The period is the median over stamps of (next stamp − stamp) / rows at the stamp.
+    The time is split into runs at gaps (a step over 2.5 stamp steps); in a run with
+    shared stamps the rows are taken as evenly sampled, ``t = a + k · period`` with ``a``
+    fitted to the stamps (least squares: right for rounded stamps, half a resolution step
+    early for truncated ones), unless that moves a row by more than one stamp step from
+    its stamp (uneven sampling): then each run of equal stamps is spread evenly up to
+    the next stamp instead."""
+    t = np.asarray(t, dtype=np.float64)
+    starts = np.flatnonzero(np.r_[True, np.diff(t) != 0])
+    sizes = np.diff(np.r_[starts, t.size])
+    span = np.r_[np.diff(t[starts]), np.nan]
+    if starts.size < 2:
+        return t + np.arange(t.size), 1.0
+    period = float(np.nanmedian(span / sizes))
+    resolution = float(np.median(span[:-1]))
+    group = np.repeat(np.arange(starts.size), sizes)
+    local = np.where(np.isfinite(span) & (span / sizes <= 2.0 * period), span / sizes, period)
+    spread = t[starts][group] + (np.arange(t.size) - starts[group]) * local[group]
+    gap = np.r_[False, span[:-1] > 2.5 * resolution]
+    run = np.cumsum(gap)[group]
+    run_start = np.flatnonzero(np.r_[True, np.diff(run) != 0])
+    k = np.arange(t.size) - run_start[run]
+    offset = np.bincount(run, t - k * period) / np.bincount(run)
+    even = offset[run] + k * period
+    moved = np.maximum.reduceat(np.abs(even - t), run_start) <= resolution
+    return np.where(moved[run], even, spread), period
+
 
 
 def _note_missing_values(frame: pd.DataFrame, declared: Mapping[str, tuple[str, str]],
