@@ -124,7 +124,9 @@ def test_ripple_removal_and_the_naive_test():
     frame = pd.DataFrame({"t": t, "mx": x, "omega": np.full(t.size, 2 * np.pi * spin)})
     labels = np.zeros(t.size, dtype=int)
     naive = outlier_mask(frame, ["mx"], labels, window=7, threshold=5.0)
-    assert naive.mean() > 0.05                      # the ripple itself looks like outliers
+    # even without the ripple removed the test does not take the ripple's peaks for
+    # glitches (they do not depart from the line through their neighbours)
+    assert naive.mean() < 0.005
     found = spin_phase(frame, t)
     assert found is not None and found[1] == "omega"
     c = condition(Measurement(data=frame.assign(fz=1000.0, alpha=0.0, kappa=0.0)),

@@ -104,6 +104,22 @@ def lowpass(
     return out, int(np.count_nonzero(~long_enough))
 
 
+#: a time step over this many sample steps is a gap: the outlier test does not look
+#: across it
+GAP_STEPS = 3.0
+#: the local scale of the outlier test: a running median over this many Hampel windows
+LOCAL_SCALE_WINDOWS = 15
+
+
+def running_median(x: np.ndarray, n: int, points: int = 25) -> np.ndarray:
+    """Centred running median of ``x`` over about ``n`` samples, estimated from every
+    ``n // points``-th sample (a scale needs no more) and held between them."""
+    x = np.asarray(x, dtype=np.float64)
+    stride = max(1, n // points)
+    thin = ndimage.median_filter(x[::stride], size=max(1, n // stride) | 1, mode="nearest")
+    return np.repeat(thin, stride)[:x.size]
+
+
 def outlier_mask(
     data: pd.DataFrame,
     channels: list[str],
@@ -122,7 +138,14 @@ def outlier_mask(
     signal has a MAD of zero), as 1.2533 · mean |x − q|. σ is floored at 1 % of the
     channel's robust range: lab signals are low-passed, so their residuals understate
     the noise and, without the floor, every curved stretch of a clean sweep would be
-    flagged (a glitch worth removing is larger than that). Returns a boolean mask.
+    flagged (a glitch worth removing is larger than that). σ is at least the local
+    scale of the running median's residual (a running median over
+    :data:`LOCAL_SCALE_WINDOWS` windows). A flagged sample must also depart from the
+    line through its two neighbours by ``threshold`` times the local scale of that
+    departure: so the peaks of an oscillation sampled a few times per period (ripple
+    left over at 50 Hz) are not glitches. Samples within half a window of a run's ends
+    (``labels`` runs: segments, or the samples between time gaps) are not judged.
+    Returns a boolean mask.
     """
     mask = np.zeros(data.shape[0], dtype=bool)
     length = max(5, window | 1)
@@ -137,10 +160,30 @@ def outlier_mask(
         mean_abs = (np.bincount(labels, weights=clipped)
                     / np.maximum(np.bincount(labels), 1))[labels]
         sigma = np.maximum(MAD_TO_SIGMA * segment_median(noise, labels), 1.2533 * mean_abs)
+        # a low-passed signal's quadratic residual understates the scale of the running
+        # median's own residual (the spike's measure), and ripple left over from the
+        # harmonic fit swells and fades with the load: take the larger of the two, the
+        # latter as a running median over LOCAL_SCALE_WINDOWS windows
+        sigma = np.maximum(sigma, MAD_TO_SIGMA * running_median(
+            spike, LOCAL_SCALE_WINDOWS * length))
         lo, hi = np.percentile(_thin(x), [0.5, 99.5])
         floor = max(1e-2 * float(hi - lo), 1e-9 * max(1.0, float(np.max(np.abs(x)))))
-        mask |= spike > threshold * np.maximum(sigma, floor)
-    return mask
+        # a glitch also departs from the line through its two neighbours; a peak of an
+        # oscillation the window cannot resolve (ripple at a few samples per period)
+        # does not, by much more than its neighbours do
+        kink = np.abs(x - 0.5 * (np.r_[x[:1], x[:-1]] + np.r_[x[1:], x[-1:]]))
+        kink_sigma = MAD_TO_SIGMA * running_median(kink, LOCAL_SCALE_WINDOWS * length)
+        mask |= (spike > threshold * np.maximum(sigma, floor)) & (
+            kink > threshold * np.maximum(kink_sigma, 0.5 * floor))
+    # the running median of the first and last samples of a run (a segment, or the
+    # samples between two time gaps) mixes in another run: no verdict there
+    starts, stops = run_bounds(labels)
+    edge = np.zeros(mask.size + 1, dtype=np.int64)
+    half = length // 2
+    for bounds in (starts, stops - half):
+        np.add.at(edge, np.clip(bounds, 0, mask.size), 1)
+        np.add.at(edge, np.clip(bounds + half, 0, mask.size), -1)
+    return mask & (np.cumsum(edge)[:-1] == 0)
 
 
 #: harmonics of the wheel spin removed before the outlier test, and the length of the
@@ -299,6 +342,8 @@ def judge_outliers(
     basis = ripple_basis(phase) if phase is not None and np.isfinite(spin) else None
     masks: dict[str, np.ndarray] = {}
     skipped: dict[str, str] = {}
+    gap = np.r_[False, np.diff(t) > GAP_STEPS * dt]
+    runs = np.cumsum(gap | np.r_[False, np.diff(labels) != 0])
     for name in channels:
         x = data[name].to_numpy(dtype=np.float64)
         if basis is not None:
@@ -308,6 +353,6 @@ def judge_outliers(
             skipped[name] = (f"noise only (spread {spread:.3g} below {NOISE_ONLY_RATIO:g} "
                              f"x noise sigma {sigma:.3g})")
             continue
-        masks[name] = outlier_mask(pd.DataFrame({name: x}), [name], labels, window=window,
+        masks[name] = outlier_mask(pd.DataFrame({name: x}), [name], runs, window=window,
                                    threshold=threshold)
     return OutlierJudgement(masks, skipped, source if np.isfinite(spin) else "", spin)
