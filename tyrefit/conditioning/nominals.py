@@ -1,4 +1,5 @@
-"""Nominal values a conditioned run suggests: FNOMIN, NOMPRES, LONGVL, UNLOADED_RADIUS."""
+"""Nominal values a conditioned run suggests: FNOMIN, NOMPRES, LONGVL, UNLOADED_RADIUS,
+and the vertical stiffness of its spring-rate ramps."""
 
 from __future__ import annotations
 
@@ -14,9 +15,10 @@ def suggest_nominals(conditioned: ConditionedData) -> dict[str, dict]:
     """Nominal values the data suggest (USER_NEEDS #7), each with how it was found.
 
     FNOMIN: the middle held load level; NOMPRES: the pressure level with most samples;
-    LONGVL: the speed level with most samples; UNLOADED_RADIUS: the loaded radius at
-    free rolling extrapolated linearly to zero load. Values from the file's metadata
-    come first.
+    LONGVL: the speed level with most samples; UNLOADED_RADIUS: the loaded radius of the
+    spring-rate ramps at zero load (:mod:`~tyrefit.conditioning.ramps`), else at free
+    rolling extrapolated linearly to zero load; VERTICAL_STIFFNESS [N/m]: from the
+    ramps. Values from the file's metadata come first.
     """
     out: dict[str, dict] = {}
     given = conditioned.measurement.metadata.get("nominal") or {}
@@ -33,6 +35,13 @@ def suggest_nominals(conditioned: ConditionedData) -> dict[str, dict]:
             lv = levels[channel]
             out[key] = {"value": float(lv.values[int(np.argmax(lv.counts))]),
                         "source": f"most used {channel} level"}
+    vertical = conditioned.vertical
+    if vertical is not None:
+        ramps = (f"spring-rate ramps ({vertical.n} rows, {vertical.fz_range[0]:.0f}-"
+                 f"{vertical.fz_range[1]:.0f} N)")
+        out.setdefault("UNLOADED_RADIUS", {
+            "value": vertical.free_radius, "source": f"rl of the {ramps} at zero load"})
+        out["VERTICAL_STIFFNESS"] = {"value": vertical.stiffness, "source": ramps}
     if "UNLOADED_RADIUS" not in out:
         radius = _unloaded_radius(conditioned)
         if radius is not None:

@@ -174,7 +174,7 @@ def segment_run(
     segments = _merge_ramps(_join(segments), ctx)
     _place_warm_ups(segments)
     if "temp" in channels:
-        _cold_sweeps(segments, channels["temp"], s)
+        _cold_sweeps(segments, channels["temp"], s, ctx.condition_key)
     labels = np.empty(n, dtype=np.int64)
     for i, seg in enumerate(segments):
         labels[seg.start:seg.stop] = i
@@ -221,6 +221,17 @@ class _Context:
         code = code * self.gamma_base + (g + 1 if g is not None else 1)
         code[bad] = -1
         return _absorb_blips(code, self.blip, fill=-1)
+
+    def condition_key(self, seg: _Segment) -> tuple:
+        """What a sweep measures: class, swept channel, the held level of each level
+        channel, and the other slip (in steps of the pure-slip thresholds)."""
+        levels = tuple(int(np.bincount(idx[seg.start:seg.stop] + 1).argmax()) - 1
+                       for _, idx in sorted(self.level_index.items()))
+        other = {"alpha": ("kappa", self.s.kappa_zero), "kappa": ("alpha", self.s.alpha_zero)}
+        name, step = other.get(seg.swept, ("", 1.0))
+        held = (round(float(np.median(self.raw[name][seg.start:seg.stop])) / step)
+                if name in self.raw else 0)
+        return seg.cls, seg.swept, levels, held
 
     def between_levels(self, a: int, b: int) -> str:
         names = [name for name in ("fz", "p", "vx", "gamma")
@@ -558,9 +569,12 @@ def _place_warm_ups(segments: list[_Segment]) -> None:
 
 
 def _cold_sweeps(segments: list[_Segment], temp: np.ndarray,
-                 s: SegmentationSettings) -> None:
+                 s: SegmentationSettings, key) -> None:
     """Sweeps whose median tread temperature lies ``cold_margin`` or more below the
-    median of the sweeps' medians become ``warm_up`` (a cold tyre is conditioning)."""
+    median of the sweeps' medians are cold. A cold sweep whose condition (``key``: class,
+    swept channel, held levels, the other slip) a warm sweep measures again becomes
+    ``warm_up`` (the warm one stands for it); one that nothing repeats is kept, and its
+    reason says it was cold (dropping it would lose its condition altogether)."""
     sweeps = [g for g in segments if g.cls in SWEEP_CLASSES]
     if len(sweeps) < 2:
         return
@@ -573,13 +587,20 @@ def _cold_sweeps(segments: list[_Segment], temp: np.ndarray,
     warm = medians[np.isfinite(medians) & (medians >= threshold)]
     if warm.size == 0:
         return
+    warm_keys = {key(g) for g, m in zip(sweeps, medians, strict=True)
+                 if not (np.isfinite(m) and m < threshold)}
     for seg, median in zip(sweeps, medians, strict=True):
         if np.isfinite(median) and median < threshold:
-            seg.reason = (f"cold tyre: tread {median:.0f} °C, measurement sweeps "
-                          f"{warm.min():.0f}–{warm.max():.0f} °C (cold below "
-                          f"{threshold:.0f} °C: {s.cold_margin:g} K under their median "
-                          f"{reference:.0f} °C); was {seg.cls}: {seg.reason}")
-            seg.cls = "warm_up"
+            cold = (f"cold tyre: tread {median:.0f} °C, measurement sweeps "
+                    f"{warm.min():.0f}–{warm.max():.0f} °C (cold below "
+                    f"{threshold:.0f} °C: {s.cold_margin:g} K under their median "
+                    f"{reference:.0f} °C)")
+            if key(seg) in warm_keys:
+                seg.reason = (f"{cold}, measured again warm; was {seg.cls}: {seg.reason}")
+                seg.cls = "warm_up"
+            else:
+                seg.reason = (f"{seg.reason}; {cold}: kept, as no warm sweep repeats "
+                              "its condition (its grip may be low)")
 
 
 def _segment_level(index: np.ndarray | None, values: np.ndarray | None,

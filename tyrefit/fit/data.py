@@ -173,8 +173,15 @@ def held_levels(rows: pd.DataFrame, channel: str) -> np.ndarray:
     return rows[channel].to_numpy(dtype=float)
 
 
+#: spring-rate ramps spanning this share of the largest load count as this many load
+#: levels (a ramp excites load continuously: linear and quadratic load terms)
+RAMP_SPAN = 0.3
+RAMP_LEVELS = 3
+
+
 def excitation(rows: pd.DataFrame) -> dict[str, float]:
-    """What ``rows`` excite: the number of distinct held levels of each held channel,
+    """What ``rows`` excite: the number of distinct held levels of each held channel
+    (spring-rate ramps over a wide load range count as :data:`RAMP_LEVELS` load levels),
     and the span [SI] of each slip channel."""
     from tyrefit.conditioning.levels import same_level_ids
 
@@ -183,6 +190,11 @@ def excitation(rows: pd.DataFrame) -> dict[str, float]:
         levels = held_levels(rows, channel) if len(rows) else np.empty(0)
         ids = same_level_ids(levels, channel) if levels.size else np.empty(0, dtype=int)
         out[channel] = float(np.unique(ids[ids >= 0]).size)
+    if out.get("fz", 0.0) < RAMP_LEVELS and "segment_class" in rows and "fz" in rows:
+        ramp = rows["fz"].to_numpy(dtype=float)[
+            (rows["segment_class"] == "spring_rate").to_numpy()]
+        if ramp.size and np.ptp(ramp) >= RAMP_SPAN * np.max(np.abs(rows["fz"])):
+            out["fz"] = float(RAMP_LEVELS)  # a load ramp excites load continuously
     for channel in SLIP_SPAN:
         values = rows[channel].to_numpy(dtype=float) if channel in rows else np.empty(0)
         values = values[np.isfinite(values)]

@@ -164,6 +164,7 @@ def prepare_start(
                                    notes))
     if start is None:
         values.update(_radius_scaled(recipe, params, values, notes))
+        values.update(_measured_stiffness(model, recipe, suggestions or {}, notes))
     params = params.with_values(**values)
     if recipe.limit_ranges:
         ranges = _ranges(params, data.frame, start_file=start is not None)
@@ -259,6 +260,17 @@ def _geometry_values(model, recipe, params, from_template, given, read, notes
                 "or check them before the file is used)", "template_geometry", kept,
                 "warning"))
     return out
+
+
+def _measured_stiffness(model, recipe, suggestions, notes) -> dict[str, float]:
+    """The vertical stiffness the data measured (spring-rate ramps) as the start value."""
+    name = recipe.vertical_stiffness
+    found = suggestions.get("VERTICAL_STIFFNESS")
+    if not name or name not in model.spec or found is None:
+        return {}
+    notes.append(StartNote(f"{name} = {found['value']:.6g} ({found['source']})", "nominal",
+                           (name,)))
+    return {name: float(found["value"])}
 
 
 def _radius_scaled(recipe, params, values, notes) -> dict[str, float]:
