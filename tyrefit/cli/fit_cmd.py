@@ -96,6 +96,7 @@ def fit_cmd(data, model_name, start_path, plan_path, stages, fmt, mapping, conve
 
     \b
     Examples:
+      tyrefit fit data/measurements/sample_raw_fsae.dat --model mf61 -o raw_fit.tir
       tyrefit fit corner.dat drivebrake.dat --model mf61 -o fitted.tir
       tyrefit fit lab.csv --mapping lab.toml --model gim --r0 316mm --json result.json
       tyrefit fit map.csv --start base.tir --stages fy0,mz0 -v

@@ -77,7 +77,9 @@ def inspect(data: Path, fmt, mapping, convention, side, conditioning, as_json: b
 
     \b
     Examples:
+      tyrefit inspect data/measurements/sample_raw_fsae.dat   (the bundled raw run)
       tyrefit inspect run12.dat
+      tyrefit inspect run12.mat --outliers off
       tyrefit inspect run12.dat --segments --plot run12.png
       tyrefit inspect run12.dat --model gim
       tyrefit inspect run12.dat --model mf62 --plan my_plan.toml
