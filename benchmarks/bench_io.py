@@ -1,7 +1,9 @@
 """Measurement I/O benchmark.
 
 * import + condition a 10^6-row TTC-like file (lab precision, 7 significant digits):
-  target at most 5 s, i.e. at least 2·10^5 rows/s;
+  target at most 5 s, i.e. at least 2·10^5 rows/s; the same for a raw lab run (the
+  consortium round with lab realism: ripple, drift, gaps, repeated stamps, warm-up and
+  spring-rate ramps; issue 11's target);
 * read a 10^7-row native Parquet file: target at least 5·10^6 rows/s;
 * peak memory of each, as the growth of the peak resident set (``VmHWM`` of
   ``/proc/self/status``, else ``ru_maxrss``) over the resident set after the imports,
@@ -84,6 +86,24 @@ def _synthetic(n_rows: int) -> pd.DataFrame:
     return data.iloc[:n_rows].reset_index(drop=True)
 
 
+def _raw(n_rows: int) -> pd.DataFrame:
+    """A raw lab run (the consortium round with lab realism, 50 Hz: ripple, drift, gaps,
+    repeated stamps, warm-up and spring-rate ramps) repeated to ``n_rows`` rows."""
+    from tyrefit.resources import tyres_dir
+    from tyrefit.rig import find_programme, find_rig, simulate
+    from tyrefit.tyre import load
+
+    rig = find_rig("flat_track", ["measurement.realism=lab", "measurement.sample_rate=50"])
+    run = simulate(load(tyres_dir() / "mf61_fsae_defaults.tir"), rig,
+                   find_programme("consortium_round"), seed=3)
+    data = run.data
+    repeats = -(-n_rows // len(data))
+    span = float(data["t"].iloc[-1]) + 5.0
+    data = pd.concat([data.assign(t=data["t"] + k * span) for k in range(repeats)],
+                     ignore_index=True)
+    return data.iloc[:n_rows].reset_index(drop=True)
+
+
 def _child(kind: str, path: Path, warm: Path, repeat: int) -> dict:
     best: dict | None = None
     for _ in range(repeat):
@@ -111,6 +131,15 @@ def run(quick: bool = False) -> list[dict]:
         del data
         result = _child("ttc", ttc, warm, repeat)
         rows.append(_rows("TTC-like import + condition", result, n_ttc,
+                          target_rate=n_ttc / 5.0, what=f"<= 5 s for {n_ttc:.0e} rows"))
+        ttc.unlink()
+        raw = _raw(n_ttc)
+        write_measurements(ttc, Measurement(data=raw), to="ttc", precision=6)
+        write_measurements(warm, Measurement(data=raw.iloc[:20000]), to="ttc", precision=6,
+                           overwrite=True)
+        del raw
+        result = _child("ttc", ttc, warm, repeat)
+        rows.append(_rows("raw lab run (lab realism) import + condition", result, n_ttc,
                           target_rate=n_ttc / 5.0, what=f"<= 5 s for {n_ttc:.0e} rows"))
         ttc.unlink()
         parquet, warm = Path(tmp) / "run.parquet", Path(tmp) / "warm.parquet"
