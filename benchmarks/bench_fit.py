@@ -11,6 +11,7 @@ Run: ``python benchmarks/bench_fit.py`` (``--rounds``: only the issue-10 rows)
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 import time
@@ -46,16 +47,19 @@ def _timed_fit(name: str, paths: list[Path], target_seconds: float) -> list[dict
     from tyrefit.fit.session import fit_measurements
 
     model = tyrefit.models.get("mf61")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     measurements = [read_measurements(p) for p in paths]
     run = fit_measurements(measurements, model, default_plan(model.name))
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     n = sum(len(m.data) for m in measurements)
     result = run.result
+    headline = ", ".join(f"{m.channel} {m.nrmse_pct:.2f} %" for m in result.headline
+                         if m.channel in ("fx", "fy", "mz"))
     rows = [row(f"{name} ({'ok' if result.success else 'FAILED'})", n, seconds,
                 "samples/s", n / target_seconds,
-                note=f"{seconds:.1f} s (target {target_seconds:g} s); "
-                f"{result.provenance['dynamics']}")]
+                note=f"{seconds:.1f} s wall, {cpu:.1f} s CPU, load "
+                f"{os.getloadavg()[0]:.1f} (target {target_seconds:g} s); "
+                f"{result.provenance['dynamics']}; all rows: {headline}")]
     for stage in result.stages:
         nrmse = ", ".join(f"{m.channel} {m.nrmse_pct:.2f} %" for m in stage.metrics)
         rows.append(row(f"  {stage.name} (last pass)", n, stage.seconds, "samples/s",

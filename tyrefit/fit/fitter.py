@@ -35,6 +35,7 @@ from tyrefit.fit.statistics import (
     at_bound,
     identifiability,
     noise_level,
+    noise_verdict,
     stage_verdict,
 )
 from tyrefit.fit.transient import (
@@ -85,10 +86,12 @@ def fit(
     sweeps (the slip lag cancels to first order) and then the stages' ``relaxation``
     parameters through the relaxation-length model on the time series (each file and
     each contiguous run of a file its own series). Each later pass replaces the measured
-    slips by the lagged slips those relaxation lengths give, rebins, and refits every
-    stage and the relaxation parameters from the previous values, until the relaxation
-    lengths at the data change by less than :data:`PASS_TOLERANCE` (at most
-    :data:`MAX_PASSES` passes).
+    slips by the lagged slips those relaxation lengths give, rebins, and refits from the
+    previous values: the passes before the last only the stages that set the relaxation
+    lengths (up to the last one listing ``relaxation`` parameters) and the relaxation
+    parameters; the last pass every stage. The last pass is pass :data:`MAX_PASSES`, or
+    the one after a pass that changed the relaxation lengths at the data by less than
+    :data:`PASS_TOLERANCE` (its de-lagging is then that pass's own).
 
     Every stage ends with a verdict (fitted, not identified, skipped, failed; see
     :mod:`tyrefit.fit.result`). Stages with no qualifying data are skipped when optional
@@ -122,14 +125,18 @@ def _fit(model: TyreModel, data: FitData, plan: FitPlan, start: ParameterSet, *,
     fitting = data
     params = start
     results: list[StageResult] = []
-    previous: dict[str, np.ndarray] = {}
+    lengths = relaxation_lengths(model, data, start) if relax is not None else {}
     done: set[str] = set()
+    final = relax is None
     pass_number = 0
     for pass_number in range(1, passes + 1):
+        final = final or pass_number == passes
         stages = [s for s in plan.stages if not (s.once and s.name in done)]
         if relax is not None:
-            if pass_number == 1:
-                stages = stages[:last_relaxation_stage(plan) + 1]
+            if not final:
+                # a lag pass: only the stages that set the relaxation lengths
+                lag = {s.name for s in plan.stages[:last_relaxation_stage(plan) + 1]}
+                stages = [s for s in stages if s.name in lag]
             stages.append(relax)
             if pass_number > 1:
                 fitting = delagged(model, data, params)
@@ -158,14 +165,13 @@ def _fit(model: TyreModel, data: FitData, plan: FitPlan, start: ParameterSet, *,
             raise FitError("no stage of the plan found data to fit: " + "; ".join(
                 f"{r.name}: {r.reason}" for r in results),
                 hint="check the data with 'tyrefit inspect'")
-        if relax is None:
+        if final:
             break
         current = relaxation_lengths(model, data, params)
-        if pass_number > 1 and all(
-                np.max(np.abs(current[k] - previous[k]) / np.maximum(previous[k], 1e-6))
-                <= PASS_TOLERANCE for k in current):
-            break
-        previous = current
+        # the lengths settled: the next pass's de-lagging is this one's, so it is the last
+        final = all(np.max(np.abs(current[k] - lengths[k]) / np.maximum(lengths[k], 1e-6))
+                    <= PASS_TOLERANCE for k in current)
+        lengths = current
     prov = {"tyrefit_version": __version__, "seed": seed,
             "dynamics": (f"transient ({pass_number} passes, slips de-lagged)" if relax
                          else "steady"),
@@ -263,6 +269,11 @@ def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterS
     base["segments"] = tuple(sorted(set(rows["segment"].astype(int))))
     seeded = params.with_values(**stage.start) if stage.start else params
     problem = StageProblem(model, seeded, rows, stage, data.series)
+    noise = {c: noise_level(data.series, base["segments"], c) for c in stage.channels}
+    quiet = noise_verdict(problem.targets, noise)
+    if quiet:
+        # nothing to fit: the data are at the noise level whatever the parameters
+        return _not_identified(problem, params, start, free, held, quiet, base, t0)
     outcome = minimise(problem, _lm_parameters(model, stage, seeded, free), stage, rng)
     outcome = _keep_valid(model, stage, rows, problem, outcome, rng)
     if not outcome.success or not np.all(np.isfinite(outcome.residual)):
@@ -280,7 +291,8 @@ def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterS
     for round_number in range(1, IDENTIFY_ROUNDS + 1):
         values = {n: float(outcome.params[n].value) for n in free}
         ident = identifiability(_data_residual(problem), values,
-                                {n: seeded[n] for n in free}, _bounds(outcome.params, free))
+                                {n: seeded[n] for n in free}, _bounds(outcome.params, free),
+                                jacobian=_data_jacobian(problem, outcome.params))
         covariance = ident.covariance
         dropped = {h.name: h for h in ident.not_identified if h.name in free}
         if not dropped or stage.once:
@@ -309,22 +321,34 @@ def _run_stage(model: TyreModel, data: FitData, stage: Stage, params: ParameterS
             covariance = identifiability(
                 _data_residual(problem), {n: float(outcome.params[n].value) for n in free},
                 {n: seeded[n] for n in free}, _bounds(outcome.params, free),
-                judge=False).covariance
+                judge=False, jacobian=_data_jacobian(problem, outcome.params)).covariance
     fitted = problem.values(outcome.params)
     metrics = problem.metrics(fitted)
-    verdict = stage_verdict(metrics, problem.targets,
-                            {c: noise_level(data.series, base["segments"], c)
-                             for c in stage.channels})
+    verdict = stage_verdict(metrics, problem.targets, noise)
     if verdict:
-        reverted = {n: start[n] for n in free}
-        held.update({n: Held(n, "not identified", f"the stage is not identified: {verdict}",
-                             detail={"test": "stage"}) for n in free})
-        return StageResult(status="not identified", reason=verdict + "; its parameters keep "
-                           "the fit's start values", metrics=metrics,
-                           held=tuple(held.values()), nfev=outcome.nfev,
-                           message=outcome.message, seconds=time.perf_counter() - t0,
-                           raw=outcome.raw, **base), params.with_values(**reverted)
+        return _not_identified(problem, params, start, free, held, verdict, base, t0,
+                               outcome, metrics)
     return _fitted(problem, outcome, free, seeded, held, covariance, base, t0, metrics=metrics)
+
+
+def _not_identified(problem: StageProblem, params: ParameterSet, start: ParameterSet,
+                    free: list[str], held: dict[str, Held], verdict: str, base: dict,
+                    t0: float, outcome: SolveOutcome | None = None,
+                    metrics: tuple[ChannelMetrics, ...] | None = None
+                    ) -> tuple[StageResult, ParameterSet]:
+    """A stage not identified as a whole (``verdict``: why): its ``free`` parameters keep
+    the fit's start values; ``outcome``: the fit that was judged (None: none was run)."""
+    reverted = {n: start[n] for n in free}
+    held.update({n: Held(n, "not identified", f"the stage is not identified: {verdict}",
+                         detail={"test": "stage"}) for n in free})
+    if metrics is None:
+        metrics = problem.metrics(problem.params)
+    fit = ({"nfev": outcome.nfev, "message": outcome.message, "raw": outcome.raw}
+           if outcome is not None else {})
+    return StageResult(status="not identified", reason=verdict + "; its parameters keep "
+                       "the fit's start values", metrics=metrics, held=tuple(held.values()),
+                       seconds=time.perf_counter() - t0, **fit, **base
+                       ), params.with_values(**reverted)
 
 
 def _fitted(problem: StageProblem, outcome: SolveOutcome, free: list[str],
@@ -356,7 +380,8 @@ def _keep_valid(model: TyreModel, stage: Stage, rows, problem: StageProblem,
     the stage's parameters, the stage refitted from it with the validity penalties of
     :func:`~tyrefit.fit.validity.stage_penalty` at rising weights (from the start, or at
     full weight at once, they trap the optimiser far from the data). The problem keeps
-    the full-weight penalty for later refits."""
+    the full-weight penalty for later refits. The rise stops at the first weight whose
+    result meets every condition."""
     if stage.transient:
         return outcome
     penalty = stage_penalty(model, stage.name, stage.channels, rows)
@@ -371,6 +396,11 @@ def _keep_valid(model: TyreModel, stage: Stage, rows, problem: StageProblem,
         problem.penalty = stage_penalty(model, stage.name, stage.channels, rows,
                                         weight=weight)
         outcome = minimise(problem, outcome.params, stage, rng)
+        if not np.any(problem.penalty(problem.values(outcome.params)) > 0):
+            # every condition holds: the penalties and their gradient are zero at any
+            # weight, so the higher weights would end where this one did
+            break
+    problem.penalty = penalty
     return outcome
 
 
@@ -392,6 +422,30 @@ def _data_residual(problem: StageProblem):
             problem.penalty = saved
 
     return residual
+
+
+def _data_jacobian(problem: StageProblem, lm_params: lmfit.Parameters):
+    """The residual without the penalties and its one-call Jacobian by the model
+    parameters (``problem.jacobian``, steps within the bounds of ``lm_params``), for
+    :func:`~tyrefit.fit.statistics.identifiability`; None where the problem has no
+    one-call Jacobian."""
+    if not problem.has_jacobian:
+        return None
+
+    def jacobian(values: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
+        plain = lmfit.Parameters()
+        for name, value in values.items():
+            p = lm_params[name]
+            # an ordered pair's member is judged as a parameter of its own (its bound
+            # at the partner's value)
+            plain.add(name, value=float(value), min=min(p.min, value), max=max(p.max, value))
+        saved, problem.penalty = problem.penalty, None
+        try:
+            return problem.residual(plain), problem.jacobian(plain)
+        finally:
+            problem.penalty = saved
+
+    return jacobian
 
 
 def _bounds(lm_params: lmfit.Parameters, names: list[str]) -> dict[str, tuple[float, float]]:

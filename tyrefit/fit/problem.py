@@ -227,8 +227,10 @@ class StageProblem:
         sets of the columns at the stage's points (``model.evaluate_sets``, which
         evaluates once what the varied parameters do not change; only where
         :attr:`has_jacobian`). Penalty
-        columns are differences of penalties too, except where every penalty of the
-        point is zero (a valid parameter set: the steps do not reach a boundary)."""
+        columns are differences of penalties too (of every column at once where the
+        penalty has ``sets``, :class:`~tyrefit.fit.validity.StagePenalty`), except where
+        every penalty of the point is zero (a valid parameter set: the steps do not
+        reach a boundary)."""
         names = [n for n, p in lm_params.items() if p.vary and not p.expr]
         x = np.array([lm_params[n].value for n in names], dtype=float)
         steps = forward_steps(x, np.array([lm_params[n].min for n in names], dtype=float),
@@ -266,11 +268,14 @@ class StageProblem:
                                / self.scales[c]) for c in self.stage.channels], axis=1)
         if self.penalty is not None:
             first = self.penalty(base)
-            penalties = [first] * count
+            penalties = np.broadcast_to(first, (count, first.size))
             if first.any():
-                penalties[1:] = [self.penalty(base.with_values(**change))
-                                 for change in changes]
-            fit = np.concatenate([fit, np.array(penalties)], axis=1)
+                sets = getattr(self.penalty, "sets", None)
+                penalties = (np.broadcast_to(sets(base, varied), penalties.shape)
+                             if sets is not None else
+                             np.array([first] + [self.penalty(base.with_values(**change))
+                                                 for change in changes]))
+            fit = np.concatenate([fit, penalties], axis=1)
         return np.where(np.isfinite(fit), fit, NON_FINITE_RESIDUAL)
 
     def metrics(self, params: ParameterSet) -> tuple[ChannelMetrics, ...]:

@@ -49,6 +49,10 @@ def variable_covariance(jac: np.ndarray, residual: np.ndarray) -> np.ndarray | N
     return covar if np.all(np.isfinite(covar)) else None
 
 
+#: the residual and its Jacobian at parameter values (by name, in their order)
+Jacobian = Callable[[Mapping[str, float]], tuple[np.ndarray, np.ndarray]]
+
+
 @dataclass(frozen=True)
 class Identifiability:
     """What the Jacobian at a stage's result says: the covariance of its parameters and
@@ -60,14 +64,16 @@ class Identifiability:
 
 def identifiability(residual: Callable[[lmfit.Parameters], np.ndarray],
                     values: Mapping[str, float], starts: Mapping[str, float],
-                    bounds: Mapping[str, tuple[float, float]], *, judge: bool = True
-                    ) -> Identifiability:
+                    bounds: Mapping[str, tuple[float, float]], *, judge: bool = True,
+                    jacobian: Jacobian | None = None) -> Identifiability:
     """Covariance and not-identified parameters of a stage result (see the module doc).
 
     ``residual``: the stage's residual function of an lmfit parameter set; ``values``:
     the fitted values of the stage's free model parameters; ``starts``: their start
     values; ``bounds``: their bounds (finite-difference steps stay inside); ``judge``
-    False: the covariance only, nobody set aside. Judged in the
+    False: the covariance only, nobody set aside; ``jacobian``: the residual and its
+    Jacobian by ``values`` in one go (a problem's one-call Jacobian), instead of one
+    ``residual`` call per parameter. Judged in the
     model's parameters (not lmfit's variables: an ordered pair's fraction is no
     parameter).
 
@@ -79,19 +85,8 @@ def identifiability(residual: Callable[[lmfit.Parameters], np.ndarray],
     fixed (the covariance of the rest given it), until every remaining parameter passes.
     Returns the covariance when none is set aside."""
     names = list(values)
-    base = residual(_plain(values))
-    jac = np.empty((base.size, len(names)))
-    for j, name in enumerate(names):
-        step = JACOBIAN_STEP * max(abs(values[name]), 1.0)
-        if values[name] + step > bounds.get(name, (-math.inf, math.inf))[1]:
-            step = -step
-        try:
-            shifted = residual(_plain({**values, name: values[name] + step}))
-        except TyrefitError:
-            # the model refuses the step (an ordered partner at the same value): step back
-            step = -step
-            shifted = residual(_plain({**values, name: values[name] + step}))
-        jac[:, j] = (shifted - base) / step
+    base, jac = (jacobian(values) if jacobian is not None
+                 else _differences(residual, values, bounds))
     dof = base.size - len(names)
     scale2 = float(base @ base) / dof if dof > 0 else math.nan
     size = np.array([max(abs(values[n]), abs(starts.get(n, 0.0)), STDERR_FLOOR)
@@ -117,11 +112,37 @@ def identifiability(residual: Callable[[lmfit.Parameters], np.ndarray],
     return Identifiability(None if covar is None else Covariance(tuple(names), covar), ())
 
 
-def _plain(values: Mapping[str, float]) -> lmfit.Parameters:
-    out = lmfit.Parameters()
+def _differences(residual: Callable[[lmfit.Parameters], np.ndarray],
+                 values: Mapping[str, float], bounds: Mapping[str, tuple[float, float]]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The residual at ``values`` and its forward-difference Jacobian, one ``residual``
+    call per parameter (steps inside the upper bounds)."""
+    names = list(values)
+    lm_params = lmfit.Parameters()   # one set, its values changed (a new set is slow)
     for name, value in values.items():
-        out.add(name, value=float(value))
-    return out
+        lm_params.add(name, value=float(value))
+
+    def at(name: str | None = None, step: float = 0.0) -> np.ndarray:
+        for other in names:
+            lm_params[other].value = float(values[other])
+        if name is not None:
+            lm_params[name].value = float(values[name]) + step
+        return residual(lm_params)
+
+    base = at()
+    jac = np.empty((base.size, len(names)))
+    for j, name in enumerate(names):
+        step = JACOBIAN_STEP * max(abs(values[name]), 1.0)
+        if values[name] + step > bounds.get(name, (-math.inf, math.inf))[1]:
+            step = -step
+        try:
+            shifted = at(name, step)
+        except TyrefitError:
+            # the model refuses the step (an ordered partner at the same value): step back
+            step = -step
+            shifted = at(name, step)
+        jac[:, j] = (shifted - base) / step
+    return base, jac
 
 
 def _worst(info: np.ndarray, scale2: float, moved: np.ndarray
@@ -173,17 +194,32 @@ def noise_level(series: pd.DataFrame | None, segments: Sequence[int], channel: s
     return float(1.4826 * np.median(np.abs(steps - np.median(steps))) / math.sqrt(2.0))
 
 
+def _at_noise(channel: str, y: np.ndarray | None, level: float | None) -> str:
+    """Why ``channel``'s data ``y`` are at the noise ``level`` of one sample ("" when
+    they are not)."""
+    spread = float(np.std(y)) if y is not None and y.size else 0.0
+    if level is not None and spread < SIGNAL_TO_NOISE * level:
+        return (f"{channel} varies by {spread:.3g} (standard deviation), not above the "
+                f"noise of one sample ({level:.3g})")
+    return ""
+
+
+def noise_verdict(targets: Mapping[str, np.ndarray], noise: Mapping[str, float | None]
+                  ) -> str:
+    """Why a stage is not identified before any fit: every channel's data at the noise
+    level ("" otherwise; the same test as :func:`stage_verdict`'s, which needs no fit)."""
+    reasons = [_at_noise(c, y, noise.get(c)) for c, y in targets.items()]
+    return "; ".join(reasons) if reasons and all(reasons) else ""
+
+
 def stage_verdict(metrics: Sequence[ChannelMetrics], targets: dict[str, np.ndarray],
                   noise: dict[str, float | None]) -> str:
     """Why a fitted stage is not identified as a whole ("" when it is identified)."""
     reasons = []
     for m in metrics:
-        y = targets.get(m.channel)
-        spread = float(np.std(y)) if y is not None and y.size else 0.0
-        level = noise.get(m.channel)
-        if level is not None and spread < SIGNAL_TO_NOISE * level:
-            reasons.append(f"{m.channel} varies by {spread:.3g} (standard deviation), not "
-                           f"above the noise of one sample ({level:.3g})")
+        quiet = _at_noise(m.channel, targets.get(m.channel), noise.get(m.channel))
+        if quiet:
+            reasons.append(quiet)
         elif math.isfinite(m.r2) and m.r2 < MIN_R2:
             reasons.append(f"{m.channel}: the fit explains {100 * max(m.r2, 0.0):.1f} % of "
                            f"the data's variance (R² = {m.r2:.3f} < {MIN_R2:g})")

@@ -30,8 +30,9 @@ UNLOADED_RADIUS).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
@@ -117,9 +118,6 @@ STAGE_FACTORS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
 #: from the violating fit, 2.5 % from the start values; 0.87 % without the conditions)
 CONTINUATION = (0.03, 0.1, 0.3, 1.0)
 
-Penalty = Callable[[ParameterSet], np.ndarray]
-
-
 def mf_version(model: TyreModel) -> str | None:
     """``"52"``, ``"61"`` or ``"62"`` for a Magic Formula model, else None."""
     from tyrefit.io.tir_mf import is_mf_model
@@ -128,7 +126,7 @@ def mf_version(model: TyreModel) -> str | None:
 
 
 def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
-                  rows: pd.DataFrame, *, weight: float = 1.0) -> Penalty | None:
+                  rows: pd.DataFrame, *, weight: float = 1.0) -> StagePenalty | None:
     """Penalty residuals keeping the shape factors that stage ``stage_name`` fits valid
     around the data ``rows`` (glossary columns, ISO-W, SI), or None for a stage or model
     without such factors (see the module docstring for the grid and the scaling).
@@ -148,39 +146,73 @@ def stage_penalty(model: TyreModel, stage_name: str, channels: tuple[str, ...],
     conditions = [CONDITIONS[f] for f in factors if CONDITIONS[f].channel in channels]
     if not conditions:
         return None
-    from tyrefit.models.mf.checks import NOMINAL_ALPHA, NOMINAL_KAPPA, shape_factors
-    from tyrefit.models.mf.model import coefficients
-    from tyrefit.models.mf.parameters import SPECS
+    from tyrefit.models.mf.checks import NOMINAL_ALPHA, NOMINAL_KAPPA
 
-    spec = SPECS[version]
     limits = {"kappa": NOMINAL_KAPPA, "alpha": NOMINAL_ALPHA}
     near = _slip_grid(rows, slips, None)       # the data's loads, cambers, pressures
     far = _slip_grid(rows, slips, limits)      # the nominal condition (check: errors)
     conditions_grid = np.meshgrid(_loads(rows), _levels(rows, "gamma", SAME_CAMBER, (0.0,)),
                                   _levels(rows, "p", SAME_PRESSURE, ()), indexing="ij")
     held = [a.ravel() for a in conditions_grid]
-    n_held = held[0].size
-    n_points = n_held * near[0].size + far[0].size
-    scale = weight * math.sqrt(len(rows) / n_points)
-    sign = _cornering_sign(rows) if any(c.keep_sign for c in conditions) else -1.0
-    names = [c.factor for c in conditions]
-    k = np.concatenate([np.tile(near[0], n_held), far[0]])
-    a = np.concatenate([np.tile(near[1], n_held), far[1]])
+    n_points = held[0].size * near[0].size + far[0].size
+    return StagePenalty(version, conditions, held, near, far,
+                        weight * math.sqrt(len(rows) / n_points),
+                        _cornering_sign(rows) if any(c.keep_sign for c in conditions)
+                        else -1.0)
 
-    def penalty(params: ParameterSet) -> np.ndarray:
-        P = coefficients(params, spec)
-        p_held = held[2] if np.all(np.isfinite(held[2])) else np.full(n_held, P.NOMPRES)
-        fz = np.concatenate([np.repeat(held[0], near[0].size), np.full(far[0].size, P.FNOMIN)])
-        gamma = np.concatenate([np.repeat(held[1], near[0].size), np.zeros(far[0].size)])
-        p = np.concatenate([np.repeat(p_held, near[0].size), np.full(far[0].size, P.NOMPRES)])
+
+class StagePenalty:
+    """The penalty residuals of :func:`stage_penalty`: called with a parameter set, a
+    finite 1-D array; :meth:`sets` gives those of several parameter sets in one
+    vectorised evaluation."""
+
+    def __init__(self, version: str, conditions: list[Condition], held: list[np.ndarray],
+                 near: tuple[np.ndarray, np.ndarray], far: tuple[np.ndarray, np.ndarray],
+                 scale: float, sign: float) -> None:
+        from tyrefit.models.mf.parameters import SPECS
+
+        self.version, self.conditions = version, conditions
+        self.spec = SPECS[version]
+        self.held, self.n_near, self.n_far = held, near[0].size, far[0].size
+        self.scale, self.sign = scale, sign
+        n_held = held[0].size
+        self.kappa = np.concatenate([np.tile(near[0], n_held), far[0]])
+        self.alpha = np.concatenate([np.tile(near[1], n_held), far[1]])
+        self.names = [c.factor for c in conditions]
+
+    def __call__(self, params: ParameterSet) -> np.ndarray:
+        return self.sets(params, {})[0]
+
+    def sets(self, params: ParameterSet, varied: Mapping[str, np.ndarray]) -> np.ndarray:
+        """Penalty residuals (rows) of ``params`` with the parameters ``varied`` given
+        per set (1-D arrays of one length ``k``): ``k`` x the length of one set's
+        residuals (one row when nothing varies)."""
+        from tyrefit.models.mf.checks import shape_factors
+        from tyrefit.models.mf.model import coefficients
+
+        P = coefficients(params, self.spec)
+        count = len(next(iter(varied.values()))) if varied else 1
+        n = self.kappa.size
+        fz_held, gamma_held, p_held = self.held
+        if not np.all(np.isfinite(p_held)):
+            p_held = np.full(fz_held.size, P.NOMPRES)
+        fz = np.concatenate([np.repeat(fz_held, self.n_near), np.full(self.n_far, P.FNOMIN)])
+        gamma = np.concatenate([np.repeat(gamma_held, self.n_near), np.zeros(self.n_far)])
+        p = np.concatenate([np.repeat(p_held, self.n_near), np.full(self.n_far, P.NOMPRES)])
+        kappa, alpha = self.kappa, self.alpha
+        if varied:
+            P = SimpleNamespace(**{**vars(P), **{
+                (self.spec[k].name if k in self.spec else k):
+                    np.repeat(np.asarray(v, dtype=float), n) for k, v in varied.items()}})
+            fz, kappa, alpha, gamma, p = (np.tile(a, count)
+                                          for a in (fz, kappa, alpha, gamma, p))
         with np.errstate(all="ignore"):
-            values = shape_factors(P, version, fz, k, a, gamma, p, names)
+            values = shape_factors(P, self.version, fz, kappa, alpha, gamma, p, self.names)
             out = np.concatenate([c.violation(np.asarray(values[c.factor], dtype=float)
-                                              * np.ones_like(fz), fz, sign)
-                                  for c in conditions])
-        return scale * out
-
-    return penalty
+                                              * np.ones_like(fz), fz, self.sign
+                                              ).reshape(count, n)
+                                  for c in self.conditions], axis=1)
+        return self.scale * out
 
 
 def _slip_grid(rows: pd.DataFrame, slips: tuple[str, ...],
