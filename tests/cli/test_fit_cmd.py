@@ -173,3 +173,18 @@ def test_a_cornering_run_alone_fits_the_lateral_stages(tmp_path):
     asked = _run("fit", data, "--model", "mf61", "--stages", "fx0,fy0", "-o",
                  tmp_path / "x.tir", "-q")
     assert asked.exit_code == 1 and "fx0" in asked.output
+
+
+def test_json_dash_goes_to_stdout_and_one_file_cannot_be_two_outputs(rig_file, tmp_path,
+                                                                     monkeypatch):
+    out = tmp_path / "fitted.tir"
+    monkeypatch.chdir(tmp_path)
+    result = CliRunner().invoke(cli, ["fit", str(rig_file), "--model", "gim", "-o",
+                                      str(out), "--json", "-", "-q"])
+    assert result.exit_code == 0, result.stderr
+    assert json.loads(result.stdout)["schema"] == "tyrefit.fit-result/2"
+    assert not (tmp_path / "-").exists()
+    same = tmp_path / "same.tir"
+    clash = _run("fit", rig_file, "--model", "gim", "-o", same, "--json", same)
+    assert clash.exit_code == 1 and "name the same file" in clash.output
+    assert not same.exists()

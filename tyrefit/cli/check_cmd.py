@@ -6,6 +6,7 @@ import json
 
 import click
 
+from tyrefit.cli.common import json_flag_option
 from tyrefit.io.tir_lint import LintReport, lint_property_file
 
 _LABEL = {"error": "ERROR", "warning": "WARNING", "info": "INFO"}
@@ -15,7 +16,7 @@ GROUP_DEFAULTS = 8
 
 @click.command("check")
 @click.argument("tyre", type=click.Path(), metavar="TYRE")
-@click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON.")
+@json_flag_option
 @click.option("-q", "--quiet", is_flag=True,
               help="Only errors and warnings (no INFO lines).")
 @click.option("-v", "--verbose", is_flag=True,

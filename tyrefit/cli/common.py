@@ -90,3 +90,45 @@ def _check_errors(tyre) -> str:
     return (f"'tyrefit check {source}' finds: "
             + "; ".join(f.message for f in errors[:3])
             + (f" (and {len(errors) - 3} more)" if len(errors) > 3 else ""))
+
+
+#: ``--json`` on commands whose output is the JSON itself (check, inspect, models, rigs,
+#: validate): print one JSON object on stdout instead of text
+json_flag_option = click.option(
+    "--json", "as_json", is_flag=True,
+    help="Print one JSON object on stdout instead of text (for scripts).")
+
+
+def json_file_option(what: str):
+    """``--json FILE`` on commands that also write other outputs (fit): the JSON to a
+    file, or with ``--json -`` to stdout."""
+    return click.option("--json", "json_path", metavar="FILE|-",
+                        help=f"Write {what} as JSON to FILE ('-': to stdout).")
+
+
+def write_json(text: str, target: str, *, overwrite: bool = False) -> str | None:
+    """Write ``text`` to ``target`` atomically, or print it when ``target`` is ``-``;
+    returns the path written (None for stdout)."""
+    if target == "-":
+        click.echo(text)
+        return None
+    from tyrefit.io.atomic import atomic_open
+
+    with atomic_open(target, "w", overwrite=overwrite, encoding="utf-8") as fh:
+        fh.write(text if text.endswith("\n") else text + "\n")
+    return target
+
+
+def distinct_outputs(**paths: str | None) -> None:
+    """Refuse two outputs of one command that name the same file (before anything runs)."""
+    from pathlib import Path
+
+    seen: dict[Path, str] = {}
+    for option, path in paths.items():
+        if not path or path == "-":
+            continue
+        key = Path(path).expanduser().resolve()
+        if key in seen:
+            raise InputError(f"{seen[key]} and {option} name the same file: {path}",
+                             hint="give each output its own file name")
+        seen[key] = option

@@ -7,7 +7,14 @@ from pathlib import Path
 
 import click
 
-from tyrefit.cli.common import note, overwrite_option, quiet_option
+from tyrefit.cli.common import (
+    distinct_outputs,
+    json_file_option,
+    note,
+    overwrite_option,
+    quiet_option,
+    write_json,
+)
 from tyrefit.cli.data_options import conditioning_options, measurement_options, read_data
 from tyrefit.errors import ResultCheckError
 from tyrefit.units import parse_quantity
@@ -61,8 +68,7 @@ _NOMINAL_OPTIONS = (("fnomin", "FNOMIN", "force"), ("r0", "UNLOADED_RADIUS", "le
               "Default: <first data file>_<model>.<ext> in the current folder.")
 @click.option("--dialect", type=click.Choice(["MF_05", "PAC2002", "MF_61", "MF_62"]),
               help="Magic Formula .tir dialect to write (default: the model's own).")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False),
-              help="Write the full result (stages, metrics, parameters, provenance) as JSON.")
+@json_file_option("the full result (stages, metrics, parameters, provenance)")
 @click.option("--report", "report_path", type=click.Path(dir_okay=False),
               help="Write an HTML report comparing data and fit.")
 @overwrite_option
@@ -119,8 +125,9 @@ def fit_cmd(data, model_name, start_path, plan_path, stages, fmt, mapping, conve
         geometry["ASPECT_RATIO"] = aspect_ratio
     ext = ".tir" if getattr(model, "file_format", "toml") == "tir" else ".toml"
     output = output or f"{Path(data[0]).stem}_{model.name}{ext}"
+    distinct_outputs(**{"-o": output, "--json": json_path, "--report": report_path})
     for path in (output, json_path, report_path):
-        if path:
+        if path and path != "-":
             check_output(path, overwrite=overwrite)
 
     measurements = [read_data(p, fmt, mapping, convention, side, quiet=quiet) for p in data]
@@ -151,11 +158,7 @@ def fit_cmd(data, model_name, start_path, plan_path, stages, fmt, mapping, conve
     if verbose:
         click.echo(result.report())
     note(result.summary(), quiet)
-    if json_path:
-        from tyrefit.io.atomic import atomic_open
-
-        with atomic_open(json_path, "w", overwrite=overwrite, encoding="utf-8") as fh:
-            fh.write(result.to_json())
+    if json_path and write_json(result.to_json(), json_path, overwrite=overwrite):
         note(f"wrote the result to {json_path}", quiet)
     if not result.success:
         why = []

@@ -16,7 +16,7 @@ from typing import Any
 import click
 import numpy as np
 
-from tyrefit.cli.common import note, overwrite_option, quiet_option
+from tyrefit.cli.common import json_flag_option, note, overwrite_option, quiet_option
 from tyrefit.cli.data_options import conditioning_options, measurement_options, read_data
 from tyrefit.conditioning import SEGMENT_CLASSES, ConditionedData, condition, suggest_nominals
 from tyrefit.conditioning.dynamics import detect_dynamics
@@ -42,7 +42,7 @@ _CORE = ("t", "fz", "alpha", "kappa", "gamma", "p", "vx", "fx", "fy", "mz", "mx"
 @click.argument("data", type=click.Path(dir_okay=False, path_type=Path))
 @measurement_options
 @conditioning_options
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
+@json_flag_option
 @click.option("--segments", "list_segments", is_flag=True,
               help="List every segment with why it was kept or dropped.")
 @click.option("--plot", type=click.Path(dir_okay=False, path_type=Path),

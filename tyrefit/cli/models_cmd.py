@@ -8,11 +8,12 @@ import math
 import click
 
 from tyrefit import models as registry
+from tyrefit.cli.common import json_flag_option
 from tyrefit.errors import InputError, did_you_mean
 
 
 @click.group("models", invoke_without_command=True)
-@click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON.")
+@json_flag_option
 @click.pass_context
 def models(ctx: click.Context, as_json: bool) -> None:
     """List the tyre models tyrefit knows (use 'models show NAME' for one)."""
@@ -37,7 +38,7 @@ def models(ctx: click.Context, as_json: bool) -> None:
 @click.argument("name")
 @click.option("--group", help="Only the parameters of this group (e.g. fy0; the groups are "
               "listed when a wrong one is given).")
-@click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON.")
+@json_flag_option
 def show(name: str, group: str | None, as_json: bool) -> None:
     """Show a model: its parameters (unit, default, bounds, group), options, references."""
     model = registry.get(name)

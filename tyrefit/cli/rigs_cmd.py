@@ -6,10 +6,12 @@ import json
 
 import click
 
+from tyrefit.cli.common import json_flag_option
+
 
 @click.command("rigs")
 @click.argument("name", required=False)
-@click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON.")
+@json_flag_option
 def rigs(name: str | None, as_json: bool) -> None:
     """List the bundled rigs and programmes (for 'tyrefit sweep --rig/--programme'), or
     print the file of the rig or programme NAME."""
