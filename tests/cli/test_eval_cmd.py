@@ -125,3 +125,13 @@ def test_models_show_names_a_wrong_group_with_a_suggestion():
     assert result.exit_code == 1
     assert "no parameter group 'fy00'" in result.output and "fy0" in result.output
     assert _run("models", "show", "mf61", "--group", "fy0").exit_code == 0
+
+
+def test_global_quiet_silences_every_command_s_notes(tmp_path):
+    loud = CliRunner().invoke(cli, ["eval", "--fz", "-4000"])
+    quiet = CliRunner().invoke(cli, ["-q", "eval", "--fz", "-4000"])
+    assert "off the ground" in loud.stderr
+    assert quiet.exit_code == 0 and quiet.stderr == "" and "fz [N]" in quiet.stdout
+    out = tmp_path / "map.csv"
+    sweep = CliRunner().invoke(cli, ["-q", "sweep", "-o", str(out)])
+    assert sweep.exit_code == 0 and sweep.stderr == "" and out.exists()

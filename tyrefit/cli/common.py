@@ -45,9 +45,17 @@ def _typed(text: str) -> object:
     return text
 
 
+def global_flag(name: str) -> bool:
+    """The value of the group option ``tyrefit -q`` / ``tyrefit -v`` (False outside a
+    command line)."""
+    ctx = click.get_current_context(silent=True)
+    obj = ctx.find_root().obj if ctx is not None else None
+    return bool(obj.get(name)) if isinstance(obj, dict) else False
+
+
 def note(message: str, quiet: bool = False) -> None:
-    """A note for the user on stderr (suppressed by -q)."""
-    if not quiet:
+    """A note for the user on stderr (suppressed by the command's -q or ``tyrefit -q``)."""
+    if not (quiet or global_flag("quiet")):
         click.echo(message, err=True)
 
 

@@ -74,7 +74,12 @@ def os_error_text(exc: OSError) -> str:
 
 @click.group(cls=TyrefitGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="tyrefit")
-def cli() -> None:
+@click.option("-q", "--quiet", is_flag=True,
+              help="Nothing on stderr but errors, for every command (as each command's -q).")
+@click.option("-v", "--verbose", is_flag=True,
+              help="The most detail each command has (as fit -v, check -v).")
+@click.pass_context
+def cli(ctx: click.Context, quiet: bool, verbose: bool) -> None:
     """tyrefit: a virtual tyre test rig and parameter-identification toolkit.
 
     Everything inside is ISO-W (TYDEX W-axis: x forward, y left, z up, fz > 0 for a
@@ -97,6 +102,10 @@ def cli() -> None:
 
     Run 'tyrefit COMMAND --help' for the options of a command.
     """
+    ctx.obj = {"quiet": quiet, "verbose": verbose}
+    given = {k: True for k, v in (("quiet", quiet), ("verbose", verbose)) if v}
+    if given:  # the commands' own -q / -v default to the group's
+        ctx.default_map = {name: dict(given) for name in COMMANDS}
 
 
 def main() -> None:
