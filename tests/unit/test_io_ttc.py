@@ -197,3 +197,20 @@ def test_time_stamps_printed_coarsely_keep_every_row(tmp_path):
     assert np.allclose(np.diff(rebuilt), 0.01)          # the sample period, every row
     assert np.max(np.abs(rebuilt - t)) < 0.005          # within half a stamp step
     assert any("time is rebuilt from the sample period (0.01 s" in note for note in m.notes)
+
+
+def test_a_load_in_newtons_declared_as_kilonewtons_is_caught(tmp_path):
+    """FZ in N under a 'kN' units cell: loads of 4 MN and Fy/Fz = 0.0002."""
+    units = UNITS.split("\t")
+    units[10] = "kN"
+    with pytest.raises(InputError, match="probably in N") as err:
+        read_measurements(_write(tmp_path, _file(ROW1, ROW2, units="\t".join(units))))
+    assert err.value.column == "FZ"
+
+
+def test_horizontal_forces_far_above_the_load_are_caught(tmp_path):
+    units = UNITS.split("\t")
+    units[9] = "kN"   # FY in N declared kN: 800 kN against a 4 kN load
+    with pytest.raises(InputError, match="no tyre does that") as err:
+        read_measurements(_write(tmp_path, _file(ROW1, ROW2, units="\t".join(units))))
+    assert err.value.column == "FY"

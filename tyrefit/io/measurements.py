@@ -430,9 +430,10 @@ def check_plausibility(
     error names the first implausible row. Checks: slip/inclination angles beyond ±1 rad
     (degrees declared as rad), |kappa| > 2 (percent declared as ratio), pressure outside
     20 kPa – 25 bar (psi or bar declared as kPa), speed above 120 m/s (km/h declared as
-    m/s), a peak load below 20 N (kN declared as N), radii outside 5 cm – 2.5 m (mm
-    declared as cm or m), and the sign of the load against the convention (SAE: FZ < 0
-    when loaded).
+    m/s), a peak load below 20 N (kN declared as N), a peak load above 300 kN with
+    horizontal forces under 2 % of it (N declared as kN) and horizontal forces above 50
+    times the load, radii outside 5 cm – 2.5 m (mm declared as cm or m), and the sign of
+    the load against the convention (SAE: FZ < 0 when loaded).
     """
     for name in ("alpha", "gamma"):
         peak = _peak(values.get(name))
@@ -470,7 +471,43 @@ def check_plausibility(
             f"'{src}' (fz) never exceeds {peak:.4g} N after converting from '{unit}': no "
             "row carries a tyre load", path=path, column=src,
             hint="the column is probably in kN: declare its unit as 'kN'")
+    _check_force_ratio(values, declared, path)
     _check_load_sign(values.get("fz"), declared, convention, path, line_of)
+
+
+#: peak loads [N] above this are checked against the horizontal forces (a load in N
+#: declared as kN reads as meganewtons)
+HEAVY_FZ = 3e5
+#: a friction-like ratio peak |Fx|, |Fy| / peak Fz outside this range means one of the
+#: force columns has the wrong unit (tyres give about 0.3 to 3; a unit slip is 1000x)
+FORCE_RATIO = (0.02, 50.0)
+
+
+def _check_force_ratio(values: Mapping[str, np.ndarray],
+                       declared: Mapping[str, tuple[str, str]], path: Path | None) -> None:
+    """A load and horizontal forces in units a factor 1000 apart (N declared as kN)."""
+    fz = _peak(values.get("fz"))
+    horizontal = [(n, _peak(values.get(n))) for n in ("fx", "fy") if n in values]
+    horizontal = [(n, p) for n, p in horizontal if p]
+    if not fz or not horizontal:
+        return
+    name, peak = max(horizontal, key=lambda item: item[1])
+    ratio = peak / fz
+    lo, hi = FORCE_RATIO
+    if ratio < lo and fz > HEAVY_FZ:
+        src, unit = declared["fz"]
+        raise InputError(
+            f"'{src}' (fz) reaches {fz:.4g} N after converting from '{unit}', and the "
+            f"largest horizontal force is only {ratio:.2g} of it ({name} {peak:.4g} N)",
+            path=path, column=src,
+            hint="the load column is probably in N: declare its unit as 'N'")
+    if ratio > hi:
+        src, unit = declared[name]
+        raise InputError(
+            f"'{src}' ({name}) reaches {peak:.4g} N after converting from '{unit}', "
+            f"{ratio:.3g} times the peak load ({fz:.4g} N): no tyre does that",
+            path=path, column=src,
+            hint=f"check the units of '{src}' and of the load column (N or kN?)")
 
 
 def _check_radius(r: np.ndarray | None, name: str, declared: Mapping[str, tuple[str, str]],
