@@ -150,14 +150,16 @@ def _choice(*choices: str) -> Reader:
     return read
 
 
-def _number(minimum: float = -math.inf, positive: bool = False) -> Reader:
+def _number(minimum: float = -math.inf, positive: bool = False,
+            maximum: float = math.inf) -> Reader:
     def read(value: Any) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"expected a number, not {value!r}")
         x = float(value)
-        if not math.isfinite(x) or x < minimum or (positive and x <= 0):
-            raise ConfigError(f"{x:g} is out of range"
-                              + (" (it must be positive)" if positive else ""))
+        if not math.isfinite(x) or x < minimum or (positive and x <= 0) or abs(x) > maximum:
+            why = (" (it must be positive)" if positive and x <= 0 else
+                   f" (at most {maximum:g} in size)" if abs(x) > maximum else "")
+            raise ConfigError(f"{x:g} is out of range{why}")
         return x
     return read
 
@@ -168,13 +170,26 @@ def _integer(value: Any) -> int:
     return int(value)
 
 
-def _quantity(dimension: str, positive: bool = False, non_negative: bool = False) -> Reader:
+#: the largest magnitude [SI] a rig setting of each dimension may have: beyond it the
+#: number is a typo (a unit slip or an exponent), and the map it makes is NaN or nonsense
+PLAUSIBLE = {"force": 1e6, "moment": 1e5, "length": 100.0, "angle": math.pi,
+             "pressure": 1e7, "speed": 200.0, "angular_speed": 1e4, "frequency": 1e5,
+             "temperature": 1e3}
+
+
+def _quantity(dimension: str, positive: bool = False, non_negative: bool = False,
+              low: float = 0.0) -> Reader:
     def read(value: Any) -> float:
         q = parse_quantity(value, dimension, relative=False)
         if positive and not q.si > 0:
             raise ConfigError(f"{q} must be positive")
         if non_negative and q.si < 0:
             raise ConfigError(f"{q} must not be negative")
+        limit = PLAUSIBLE.get(dimension, math.inf)
+        if not math.isfinite(q.si) or abs(q.si) > limit or (low and abs(q.si) < low):
+            raise ConfigError(f"{q} is not a plausible {dimension.replace('_', ' ')} for "
+                              "a rig setting" + (f" (between {low:g} and {limit:g} in SI)"
+                                                 if low else f" (at most {limit:g} in SI)"))
         return q.si
     return read
 
@@ -214,15 +229,16 @@ def _crosstalk(value: Any) -> dict[str, dict[str, float]]:
                                   f"{GLOSSARY[target].dimension}",
                                   hint="crosstalk factors couple channels of one kind, "
                                   "e.g. forces into forces")
-            out[target][source] = _number()(k)
+            out[target][source] = _number(maximum=1.0)(k)
     return out
 
 
 SCHEMA: dict[str, dict[str, Reader]] = {
     "rig": {"name": _text, "type": _choice(*RIG_TYPES), "title": _text,
             "description": _text},
-    "surface": {"friction_scale": _number(positive=True), "description": _text},
-    "drum": {"radius": _quantity("length"), "side": _choice("outside", "inside")},
+    "surface": {"friction_scale": _number(positive=True, maximum=5.0),
+                "description": _text},
+    "drum": {"radius": _quantity("length", low=0.05), "side": _choice("outside", "inside")},
     "control": {"vertical": _choice(*VERTICAL_CONTROLS)},
     "limits": {"max_speed": _quantity("speed", positive=True),
                "max_alpha": _quantity("angle", positive=True),

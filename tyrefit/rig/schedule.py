@@ -97,7 +97,10 @@ def nominal_values(tyre: Tyre) -> dict[str, float]:
 
 def build_schedule(programme: Programme, sample_rate: float,
                    nominal: Mapping[str, float]) -> Schedule:
-    """Expand ``programme`` at ``sample_rate`` [Hz] with the tyre's ``nominal`` values."""
+    """Expand ``programme`` at ``sample_rate`` [Hz] with the tyre's ``nominal`` values.
+
+    Refuses, before allocating anything, a run of more than :data:`MAX_SAMPLES` samples."""
+    _check_size(programme, sample_rate, nominal)
     parts: list[dict[str, np.ndarray]] = []
     segments: list[Segment] = []
     blocks: list[Mapping[str, float]] = []
@@ -119,6 +122,23 @@ def build_schedule(programme: Programme, sample_rate: float,
         segment=joined["segment"].astype(np.int64), block=joined["block"].astype(np.int64),
         calibrating=joined["calibrating"].astype(bool), segments=tuple(segments),
         blocks=tuple(blocks), block_runs=tuple(block_runs), sample_rate=sample_rate)
+
+
+#: the most samples a rig run may have (about 5 GB of channels in memory)
+MAX_SAMPLES = 50_000_000
+
+
+def _check_size(programme: Programme, sample_rate: float,
+                nominal: Mapping[str, float]) -> None:
+    seconds = sum(len(run.matrix()) * sum(step.duration(nominal) for step in run.steps)
+                  for run in programme.runs)
+    samples = seconds * sample_rate
+    if not samples <= MAX_SAMPLES:
+        raise ConfigError(
+            f"the programme '{programme.name}' runs {seconds:.4g} s, {samples:.3g} samples "
+            f"at {sample_rate:.4g} Hz: more than the {MAX_SAMPLES:.0e} a rig run may have",
+            hint="lower measurement.sample_rate (labs record at 50-1000 Hz) or split the "
+            "programme")
 
 
 def _expand_run(run: Run, fs: float, nominal: Mapping[str, float], start: int,
