@@ -188,6 +188,10 @@ def parse_values(text: str, dimension: str | None = None) -> np.ndarray:
         except ValueError:
             raise InputError(f"cannot read the range '{text}'",
                              hint="write start:stop:step unit, e.g. '-12:12:1 deg'") from None
+        if not all(math.isfinite(x) for x in (start, stop, step or 0.0)) or not math.isfinite(
+                (stop - start) / step if step else 0.0):
+            raise InputError(f"range '{text}' is not finite",
+                             hint="write finite start, stop and step values")
         if step is None:
             raise InputError(f"range '{text}' has no step",
                              hint="write start:stop:step unit, e.g. '-12:12:1 deg'")
@@ -214,6 +218,9 @@ def parse_values(text: str, dimension: str | None = None) -> np.ndarray:
                 "e.g. '-5,0,5 deg'",
             )
         numbers.append(float(q.group(1)))
+    if not all(math.isfinite(x) for x in numbers):
+        raise InputError(f"'{text}' is not a finite number",
+                         hint="give finite values (no inf or nan)")
     return _convert_list(np.asarray(numbers), unit, dimension, text)
 
 

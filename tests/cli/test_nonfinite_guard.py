@@ -53,3 +53,31 @@ def test_check_of_a_zero_nominal_load_is_a_finding_not_a_traceback(tmp_path):
     assert result.exit_code == 3, result.output
     assert "FNOMIN" in result.output
     assert result.exception is None or isinstance(result.exception, SystemExit)
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["eval", "--grid", "alpha=-1e308:1e308:1e307", "--fz", "4000"], "not finite"),
+    (["eval", "--vx", "1e308", "--fz", "4000"], "beyond any tyre"),
+    (["eval", "--fz", "inf"], "cannot read"),
+])
+def test_absurd_numbers_in_options_are_one_line(args, message):
+    result = CliRunner().invoke(cli, args)
+    assert result.exit_code == 1, result.output
+    assert message in result.output and "Traceback" not in result.output
+
+
+def test_absurd_conditioning_numbers_are_one_line(tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    from tyrefit.resources import sample_path
+
+    result = CliRunner().invoke(cli, ["inspect", str(sample_path()), "--min-hold", "nan"])
+    assert result.exit_code == 1 and "shortest hold" in result.output
+    n = 50
+    path = tmp_path / "tiny.csv"
+    pd.DataFrame({"t": np.arange(n) * 1e-300, "fz": np.full(n, 4000.0),
+                  "alpha": np.linspace(0, 0.1, n), "fy": np.linspace(0, -1000, n)}
+                 ).to_csv(path, index=False)
+    result = CliRunner().invoke(cli, ["inspect", str(path)])
+    assert result.exit_code == 1 and "faster than any rig" in result.output

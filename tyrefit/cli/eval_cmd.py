@@ -76,6 +76,7 @@ def eval_cmd(tyre, inputs_path, grid, angle_unit, turn_slip, alpha_star, no_limi
     """
     tyre_obj = resolve_tyre(tyre)
     values = _operating_points(inputs_path, grid, scalars, angle_unit)
+    _check_magnitudes(values)
     options = parse_model_options(model_options)
     if turn_slip:
         options["turn_slip"] = True
@@ -163,6 +164,24 @@ def _values(name: str, spec: str, where: str) -> np.ndarray:
                 hint=f"angles without a unit are radians; write the unit, e.g. "
                 f"'{spec} deg'")
     return values
+
+
+#: largest magnitude [SI] of an operating-point input a tyre can meet; beyond it the
+#: number is a typo or a unit slip, and the model's answer would be meaningless
+INPUT_LIMITS = {"fz": 1e6, "vx": 300.0, "omega": 3e3, "p": 1e7, "phit": 1e3,
+                "curvature": 1e3, "kappa": 1e3}
+
+
+def _check_magnitudes(values: dict[str, np.ndarray]) -> None:
+    for name, limit in INPUT_LIMITS.items():
+        if name in values:
+            arr = np.asarray(values[name], dtype=float)
+            big = np.flatnonzero(np.abs(arr) > limit)
+            if big.size:
+                raise InputError(
+                    f"{name} = {arr[big[0]]:g} {GLOSSARY[name].unit} is beyond any tyre "
+                    f"(|{name}| <= {limit:g} {GLOSSARY[name].unit}; {big.size} point(s))",
+                    hint="check the value and its unit")
 
 
 def _input_name(name: str) -> str:

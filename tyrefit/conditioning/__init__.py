@@ -88,6 +88,8 @@ __all__ = [
     "suggest_nominals",
 ]
 
+#: the shortest time step [s] of a rig run (1 MHz); shorter ones are a unit mistake
+MIN_TIME_STEP = 1e-6
 #: channels whose missing values drop a row
 USED_CHANNELS = ("t", "fz", "kappa", "alpha", "gamma", "p", "vx", "fx", "fy", "mx", "my",
                  "mz")
@@ -227,6 +229,9 @@ def condition(
     frame = _with_time(measurement, sample_rate, notes)
     frame = _slip_ratio(frame, notes, rules)
     _check_tolerances(tolerances)
+    if not 0.0 < min_hold_time < 1e4:
+        raise InputError(f"the shortest hold must be a positive time in seconds, not "
+                         f"{min_hold_time:g}", hint="e.g. --min-hold 1 (s)")
     used = [c for c in USED_CHANNELS if c in frame.columns]
     finite = np.ones(frame.shape[0], dtype=bool)
     for name in used:
@@ -244,6 +249,10 @@ def condition(
     dt = float(np.median(np.diff(t)))
     if not dt > 0:
         raise InputError("the time step is zero", path=measurement.source, column="t")
+    if dt < MIN_TIME_STEP:
+        raise InputError(f"the time step is {dt:.3g} s ({1 / dt:.3g} Hz): faster than any "
+                         "rig records", path=measurement.source, column="t",
+                         hint="check the unit of the time column (ms or us declared as s?)")
     rate = 1.0 / dt
 
     levels, index = _levels(work, dt, tolerances or {}, min_hold_time, notes)
