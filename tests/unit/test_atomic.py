@@ -84,3 +84,27 @@ def test_stale_parts_of_dead_writers_are_removed(tmp_path):
 def test_a_folder_as_target_is_a_clear_error(tmp_path):
     with pytest.raises(OutputError, match="is a folder"), atomic_open(tmp_path):
         pass
+
+
+def test_a_native_csv_race_leaves_the_winner_with_its_own_sidecar(tmp_path, monkeypatch):
+    """The CSV of another writer appears while ours is written: ours is refused and the
+    sidecar beside the CSV stays the other writer's."""
+    import pandas as pd
+
+    import tyrefit.io.native as native
+    from tyrefit.io.measurements import Measurement, write_measurements
+
+    out = tmp_path / "out.csv"
+    real = native.write_delimited
+
+    def slow_write(fh, frame, **kwargs):
+        real(fh, frame, **kwargs)
+        out.write_text("t,fz\n0,1\n")                       # the other writer's CSV
+        (tmp_path / "out.csv.meta.json").write_text('{"theirs": true}')
+
+    monkeypatch.setattr(native, "write_delimited", slow_write)
+    with pytest.raises(OutputError, match="created by another program"):
+        write_measurements(out, Measurement(data=pd.DataFrame({"t": [0.0], "fz": [5.0]})))
+    assert out.read_text() == "t,fz\n0,1\n"
+    assert "theirs" in (tmp_path / "out.csv.meta.json").read_text()
+    assert _parts(tmp_path) == []

@@ -72,12 +72,13 @@ def write_native(path: str | Path, measurement: Measurement, *,
                           path=path, hint="rename the output, or pass --to ttc / tydex")
     sidecar = sidecar_path(path)
     check_output(path, overwrite=overwrite)
-    # the CSV decides: a sidecar without its CSV (left by a deleted file) is replaced
-    with atomic_path(path, overwrite=overwrite) as tmp:
-        with open(tmp, "wb") as fh:
+    # the CSV decides: a sidecar without its CSV (left by a deleted file) is replaced, and
+    # the sidecar moves into place only after the CSV did (the inner block ends first),
+    # so a CSV another writer placed meanwhile keeps its own sidecar
+    with atomic_path(sidecar, overwrite=True) as tmp_meta:
+        tmp_meta.write_text(metadata_json(metadata) + "\n", encoding="utf-8")
+        with atomic_path(path, overwrite=overwrite) as tmp, open(tmp, "wb") as fh:
             write_delimited(fh, measurement.data, delimiter=",", header=True)
-        with atomic_path(sidecar, overwrite=True) as tmp_meta:
-            tmp_meta.write_text(metadata_json(metadata) + "\n", encoding="utf-8")
     return path
 
 
