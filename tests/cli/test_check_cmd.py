@@ -233,3 +233,13 @@ def test_a_large_junk_file_stops_early_and_repeated_findings_are_capped(tmp_path
     assert len(lines) < 30 and "more lines that do not parse" in result.output
     result = CliRunner().invoke(cli, ["eval", str(path), "--fz", "1000"])
     assert result.exit_code == 1 and "not a .tir property file" in result.output
+
+
+def test_a_folder_as_measurement_is_the_same_one_line_in_every_command(tmp_path):
+    folder = tmp_path / "run.dat"
+    folder.mkdir()
+    for args in (["inspect", str(folder)], ["fit", str(folder), "--model", "mf61"],
+                 ["convert", str(folder), "-o", str(tmp_path / "x.csv")]):
+        result = CliRunner().invoke(cli, args)
+        assert result.exit_code == 1, (args, result.output)
+        assert "a folder, not a measurement file" in result.output

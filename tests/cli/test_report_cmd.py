@@ -114,3 +114,12 @@ def test_a_model_name_with_a_result_shows_the_fitted_parameters(fitted, tmp_path
     text = out.read_text(encoding="utf-8")
     assert "differ from the fit result" not in text
     assert f"{run.result.params['CALPHA']:.8g}" in text
+
+
+def test_a_misspelt_channel_is_an_error_with_a_suggestion(fitted, tmp_path):
+    run, tir, _ = fitted
+    out = tmp_path / "r.html"
+    done = _invoke("--data", run.path, "--model", tir, "--channels", "fyy", "-o", out)
+    assert done.exit_code == 1
+    assert "no channel 'fyy'" in done.output and "did you mean 'fy'" in done.output
+    assert not out.exists()

@@ -21,7 +21,7 @@ _DEFAULT_CONVENTION = {"native": FRAME, "ttc": "SAE", "tydex": FRAME, "mat": "SA
 
 
 @click.command("convert")
-@click.argument("input_path", metavar="IN", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("input_path", metavar="IN", type=click.Path(path_type=Path))
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False,
                                                                 path_type=Path),
               help="File to write (.csv or .parquet for native, .mat for mat).")

@@ -32,7 +32,7 @@ def _single(name: str, help_text: str):
 
 @click.command("eval")
 @click.argument("tyre", required=False, metavar="[TYRE]")
-@click.option("--inputs", "inputs_path", type=click.Path(dir_okay=False),
+@click.option("--inputs", "inputs_path", type=click.Path(),
               help="CSV of operating points: columns fz kappa alpha gamma phit vx p "
               "[omega curvature] (ISO-W, SI, radians).")
 @click.option("--grid", multiple=True, metavar="NAME=VALUES",

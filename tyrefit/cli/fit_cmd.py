@@ -24,13 +24,13 @@ _NOMINAL_OPTIONS = (("fnomin", "FNOMIN", "force"), ("r0", "UNLOADED_RADIUS", "le
 
 
 @click.command("fit")
-@click.argument("data", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("data", nargs=-1, required=True, type=click.Path())
 @click.option("--model", "model_name", metavar="NAME",
               help="Model to fit: mf61, mf62, mf52, gim, guo_xu, fiala (default: the model "
               "of --start).")
-@click.option("--start", "start_path", type=click.Path(dir_okay=False),
+@click.option("--start", "start_path", type=click.Path(),
               help="Start values from this property file (same model and version).")
-@click.option("--plan", "plan_path", type=click.Path(dir_okay=False),
+@click.option("--plan", "plan_path", type=click.Path(),
               help="Fit plan TOML (default: the model's built-in plan).")
 @click.option("--stages", help="Run only these stages of the plan, comma-separated "
               "(each must find data: an error, not a skip).")

@@ -15,8 +15,8 @@ from tyrefit.errors import InputError
 
 @click.command("report")
 @click.argument("data_args", metavar="[DATA]...", nargs=-1,
-                type=click.Path(dir_okay=False))
-@click.option("-d", "--data", "data_opts", multiple=True, type=click.Path(dir_okay=False),
+                type=click.Path())
+@click.option("-d", "--data", "data_opts", multiple=True, type=click.Path(),
               help="A measurement file (repeatable; or give the files as arguments).")
 @click.option("--model", "model_file", required=True, metavar="TYRE",
               help="The fitted property file (.tir, .toml), or a model name (with --result: "
@@ -24,7 +24,7 @@ from tyrefit.errors import InputError
 @click.option("--compare", multiple=True, metavar="TYRE",
               help="Another property file or model name to draw beside the fit "
               "(repeatable).")
-@click.option("--result", "result_path", type=click.Path(dir_okay=False, path_type=Path),
+@click.option("--result", "result_path", type=click.Path(path_type=Path),
               help="The fit result JSON of 'tyrefit fit --json': stage metrics, standard "
               "errors, uncertainty bands, warnings and provenance.")
 @click.option("--channels", metavar="LIST",

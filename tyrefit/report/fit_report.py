@@ -30,9 +30,9 @@ import pandas as pd
 
 from tyrefit import __version__
 from tyrefit.conditioning.levels import same_level_ids
-from tyrefit.conventions import FRAME
+from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.core import TyreModel, as_inputs
-from tyrefit.errors import FitError, InputError, OutputError
+from tyrefit.errors import FitError, InputError, OutputError, did_you_mean
 from tyrefit.fit.data import FitData, inputs_from
 from tyrefit.fit.result import FitResult
 from tyrefit.io.atomic import atomic_path, check_output
@@ -223,6 +223,11 @@ def _channels(doc, frame: pd.DataFrame, outputs: set[str], requested, notes) -> 
     channel a stage that ran fitted), else those both data and model have."""
     if requested:
         wanted = list(dict.fromkeys(requested))
+        unknown = [c for c in wanted if c not in VIEWS and c not in GLOSSARY]
+        if unknown:
+            raise InputError(f"no channel '{unknown[0]}'",
+                             hint=did_you_mean(unknown[0], CHANNEL_ORDER)
+                             or "channels: " + ", ".join(CHANNEL_ORDER))
     elif doc is not None:
         fitted = {c for s in doc["stages"] if s.get("status") != "skipped"
                   for c in (s.get("metrics") or {})}
