@@ -81,3 +81,8 @@ def test_absurd_conditioning_numbers_are_one_line(tmp_path):
                  ).to_csv(path, index=False)
     result = CliRunner().invoke(cli, ["inspect", str(path)])
     assert result.exit_code == 1 and "faster than any rig" in result.output
+
+
+def test_a_pressure_of_zero_is_refused_even_without_limits():
+    result = CliRunner().invoke(cli, ["eval", "--p", "0", "--fz", "4000", "--no-limits"])
+    assert result.exit_code == 1 and "must be positive" in result.output

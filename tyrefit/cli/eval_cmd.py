@@ -173,6 +173,9 @@ INPUT_LIMITS = {"fz": 1e6, "vx": 300.0, "omega": 3e3, "p": 1e7, "phit": 1e3,
 
 
 def _check_magnitudes(values: dict[str, np.ndarray]) -> None:
+    if "p" in values and np.any(np.asarray(values["p"]) <= 0):
+        raise InputError("the inflation pressure p must be positive (gauge pressure of an "
+                         "inflated tyre)", hint="e.g. --p '2.2 bar'")
     for name, limit in INPUT_LIMITS.items():
         if name in values:
             arr = np.asarray(values[name], dtype=float)
