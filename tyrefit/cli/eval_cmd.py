@@ -207,7 +207,7 @@ def _result_frame(tyre, values, out) -> pd.DataFrame:
         if name in INPUT_CHANNELS and name in data:
             continue
         data[name] = arr
-    return pd.DataFrame(data)
+    return pd.DataFrame(data, copy=False)  # the arrays as they are: no second copy
 
 
 def _table(frame: pd.DataFrame, values, columns: str | None) -> str:
