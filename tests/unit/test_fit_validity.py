@@ -217,3 +217,73 @@ def test_guo_xu_plan_bounds_keep_the_pressure_centre_offset_valid():
     corner = guo_xu.params.with_values(X_E=guo_xu.model.spec["X_E"].bounds[1],
                                        A0=guo_xu.model.spec["A0"].bounds[0])
     assert check_fitted(guo_xu.model, corner)[0].severity == "error"
+
+
+BAD = MF.params.with_values(PEX1=5.0, PEY1=5.0, QEZ1=5.0, REX1=5.0, REY1=5.0, PCX1=-1.0,
+                            PCY1=-1.0, QCZ1=-1.0)
+
+
+@pytest.mark.parametrize("stage", sorted(STAGE_FACTORS))
+def test_batched_penalties_equal_one_call_per_parameter_set(stage):
+    """``StagePenalty.sets`` (a one-call Jacobian's penalty rows) gives each set what a
+    call with that set gives: the stage's parameters varied, one at a time and several
+    at once, valid and violating values, and one far beyond any tyre (1e6)."""
+    rows = COMBINED if "combined" in stage else ROWS
+    channels = {CONDITIONS[f].channel for f in STAGE_FACTORS[stage][0]}
+    penalty = stage_penalty(MF.model, stage, tuple(channels), rows)
+    vary = [n for n in default_plan("mf61").stage(stage).vary if n in MF.params]
+    vary = vary[::max(len(vary) // 6, 1)][:6]  # (spread over the stage's terms)
+    rng = np.random.default_rng(4)
+    count = 2 * len(vary) + 2
+    varied = {n: BAD[n] + rng.normal(0.0, 0.5 * max(abs(BAD[n]), 0.1), count)
+              for n in vary}
+    for i, name in enumerate(vary):  # the base set, then one column per parameter
+        for other in vary:
+            varied[other][i + 1] = BAD[other] if other != name else varied[other][i + 1]
+        varied[name][0] = BAD[name]
+    varied[vary[-1]][-1] = 1e6
+    rows_of_sets = penalty.sets(BAD, varied)
+    assert rows_of_sets.shape == (count, penalty(BAD).size)
+    one_by_one = np.array([penalty(BAD.with_values(**{n: float(v[k])
+                                                      for n, v in varied.items()}))
+                           for k in range(count)])
+    assert np.any(one_by_one > 0.0) and np.all(np.isfinite(one_by_one))
+    np.testing.assert_allclose(rows_of_sets, one_by_one, rtol=1e-12, atol=1e-12)
+    np.testing.assert_array_equal(penalty.sets(BAD, {})[0], penalty(BAD))
+
+
+def test_a_rise_trapped_far_from_the_data_is_redone_from_the_start_values():
+    """An aligning-moment fit that violates the conditions (Et far above 1, a huge Br)
+    from which the rising penalties lead far from the data (the cost 880 times the
+    tyre's): the rise from the stage's start values (the tyre) is run as well and wins,
+    with a valid result at the tyre's cost."""
+    from tyrefit.fit.fitter import _cost, _invalid, _keep_valid, _lm_parameters, _rise
+    from tyrefit.fit.problem import StageProblem
+    from tyrefit.fit.solve import minimise
+
+    rng = np.random.default_rng(5)
+    n = 240
+    rows = pd.DataFrame({"fz": rng.choice([0.6, 1.0, 1.4], n) * MF.params["FNOMIN"],
+                         "alpha": rng.uniform(-0.25, 0.25, n), "kappa": 0.0,
+                         "gamma": 0.0, "segment": 0})
+    mz = MF.evaluate(**{c: rows[c].to_numpy() for c in ("fz", "alpha", "kappa",
+                                                        "gamma")})["mz"]
+    rows["mz"] = mz + 0.005 * np.abs(mz).max() * np.random.default_rng(6).standard_normal(n)
+    stage = default_plan("mf61").stage("mz0_core").with_changes(method="least_squares")
+    free = list(stage.vary)
+    problem = StageProblem(MF.model, MF.params, rows, stage)
+    tyre_cost = float(np.sum(problem.residual(
+        _lm_parameters(MF.model, stage, MF.params, free)) ** 2))
+    violating = minimise(problem, _lm_parameters(
+        MF.model, stage, MF.params.with_values(QEZ1=30.0, QBZ9=600.0), free), stage, rng)
+    assert _invalid(MF.model, problem.values(violating.params), stage.vary)
+    full = stage_penalty(MF.model, stage.name, stage.channels, rows)
+    trapped = _rise(MF.model, stage, rows, problem, violating.params,
+                    np.random.default_rng(0))
+    problem.penalty = full
+    assert _cost(problem, trapped) > 100.0 * tyre_cost  # (what the rise alone gives)
+    problem.penalty = None
+    kept = _keep_valid(MF.model, stage, rows, problem, violating, np.random.default_rng(0))
+    assert problem.penalty is not None  # the full-weight penalty, for later refits
+    assert _cost(problem, kept) < 1.05 * tyre_cost
+    assert not _invalid(MF.model, problem.values(kept.params), stage.vary)

@@ -61,6 +61,9 @@ IDENTIFY_ROUNDS = 2
 #: relative increase of the stage cost above which parameters set aside only for their
 #: correlation are kept fitted after all
 COST_TOLERANCE = 0.02
+#: a rise of the validity penalties whose result costs more than this many times the
+#: violating fit's is run from the stage's start values too (:func:`_keep_valid`)
+RISE_TOLERANCE = 1.5
 
 ProgressFn = Callable[[str], None]
 
@@ -381,7 +384,13 @@ def _keep_valid(model: TyreModel, stage: Stage, rows, problem: StageProblem,
     :func:`~tyrefit.fit.validity.stage_penalty` at rising weights (from the start, or at
     full weight at once, they trap the optimiser far from the data). The problem keeps
     the full-weight penalty for later refits. The rise stops at the first weight whose
-    result meets every condition."""
+    result meets every condition.
+
+    A rise from a fit far outside the conditions can end trapped far from the data too
+    (a multistart's pick among equal fits, E = 757 where the data hardly tell E: Mz
+    NRMSE 2.5 % instead of 0.3 %): when its result costs more than
+    :data:`RISE_TOLERANCE` times ``outcome``, the rise from the stage's start values is
+    run as well, and the lower cost with the full-weight penalties wins."""
     if stage.transient:
         return outcome
     penalty = stage_penalty(model, stage.name, stage.channels, rows)
@@ -392,16 +401,41 @@ def _keep_valid(model: TyreModel, stage: Stage, rows, problem: StageProblem,
     if (penalty is None or not np.any(penalty(params) > 0)
             or not _invalid(model, params, stage.vary)):
         return outcome
+    risen = _rise(model, stage, rows, problem, outcome.params, rng)
+    problem.penalty = penalty
+    if _cost(problem, risen) > RISE_TOLERANCE * outcome.cost:
+        free = [n for n in outcome.params if not n.startswith(ORDER_PREFIX)]
+        start = _lm_parameters(model, stage, problem.params, free)
+        again = _rise(model, stage, rows, problem, start, rng)
+        problem.penalty = penalty
+        if _cost(problem, again) < _cost(problem, risen):
+            risen = again
+    return risen
+
+
+def _rise(model: TyreModel, stage: Stage, rows, problem: StageProblem,
+          lm_params: lmfit.Parameters, rng: np.random.Generator) -> SolveOutcome:
+    """The stage fitted from ``lm_params`` with the validity penalties at the rising
+    weights of :data:`~tyrefit.fit.validity.CONTINUATION`, each fit from the previous
+    one's result, up to the first weight whose result meets every condition (the
+    penalties and their gradient are then zero at any weight: the higher weights would
+    end where this one did). Leaves the last weight's penalty on ``problem``."""
+    outcome = None
     for weight in CONTINUATION:
         problem.penalty = stage_penalty(model, stage.name, stage.channels, rows,
                                         weight=weight)
-        outcome = minimise(problem, outcome.params, stage, rng)
+        outcome = minimise(problem, lm_params, stage, rng)
+        lm_params = outcome.params
         if not np.any(problem.penalty(problem.values(outcome.params)) > 0):
-            # every condition holds: the penalties and their gradient are zero at any
-            # weight, so the higher weights would end where this one did
             break
-    problem.penalty = penalty
     return outcome
+
+
+def _cost(problem: StageProblem, outcome: SolveOutcome) -> float:
+    """The sum of squares of ``problem``'s residuals (with its penalties) at
+    ``outcome``."""
+    residual = problem.residual(outcome.params)
+    return float(residual @ residual)
 
 
 def _invalid(model: TyreModel, params: ParameterSet, names: tuple[str, ...]) -> bool:
