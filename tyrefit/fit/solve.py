@@ -93,7 +93,8 @@ def polish(problem: Residual, lm_params: lmfit.Parameters, stage: Stage) -> Solv
     """Least squares in chunks of the evaluation budget, restarted from its own result.
 
     A restart helps when the trust region collapsed on the first steps from a poor start
-    (``ftol`` met by tiny steps far from the minimum). A run that keeps hitting its
+    (``ftol`` met by tiny steps far from the minimum); a run that ends on ``gtol`` (the
+    gradient vanishes) is not restarted. A run that keeps hitting its
     chunk limit while the cost falls by less than :data:`STALL` per chunk is crawling
     along a flat direction (an unidentifiable parameter combination): it is accepted as
     ``stalled``, and its message says so.
@@ -142,6 +143,10 @@ def polish(problem: Residual, lm_params: lmfit.Parameters, stage: Stage) -> Solv
     result = run(lm_params, min(chunk, budget))
     nfev = result.nfev + 1
     restarts = 0
+    if result.success and "gtol" in result.message:
+        # ended where the gradient vanishes, not on collapsed steps: a restart from there
+        # only confirms it
+        return replace(result, nfev=nfev)
     if (chunk < budget and not result.success
             and 1.0 - result.cost / max(start_cost, 1e-300) < STALL):
         # a warm start (a later pass of a transient fit) already at the bottom of a flat
