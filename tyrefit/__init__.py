@@ -13,8 +13,7 @@ True
 
 from __future__ import annotations
 
-__version__ = "0.1.0"
-
+from tyrefit._version import __version__
 from tyrefit.core import TyreInputs, TyreOutputs, as_inputs
 from tyrefit.errors import TyrefitError
 from tyrefit.params import Param, ParameterSet, ParameterSpec

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from tyrefit.errors import TyrefitError
 from tyrefit.io.measurements import Measurement, read_measurements, write_measurements
-from tyrefit.io.tir_lint import lint_property_file
+from tyrefit.io.tir.lint import lint_property_file
 from tyrefit.resources import sample_path, tyres_dir
 from tyrefit.tyre import load
 

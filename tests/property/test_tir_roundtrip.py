@@ -9,8 +9,8 @@ from pathlib import Path
 from hypothesis import given
 from hypothesis import strategies as st
 
-from tyrefit.io.tir import load_tir, write_tir
-from tyrefit.io.tir_document import parse_number, parse_tir_text
+from tyrefit.io.tir.document import parse_number, parse_tir_text
+from tyrefit.io.tir.tir import load_tir, write_tir
 from tyrefit.params import ParameterSet
 
 BUNDLED = Path(__file__).parents[2] / "data" / "tyres"

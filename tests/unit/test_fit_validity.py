@@ -20,7 +20,7 @@ from tyrefit.fit.validity import (
     stage_penalty,
 )
 from tyrefit.io.measurements import read_measurements, write_measurements
-from tyrefit.io.tir_lint import lint_tir
+from tyrefit.io.tir.lint import lint_tir
 from tyrefit.rig import find_rig, parse_programme, simulate
 
 MF = tyrefit.load("mf61")

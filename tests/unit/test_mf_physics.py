@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tyrefit
-from tyrefit.io.tir import load_tir
+from tyrefit.io.tir.tir import load_tir
 from tyrefit.models.mf.model import coefficients
 from tyrefit.models.mf.radii import vertical_force_62
 

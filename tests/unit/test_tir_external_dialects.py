@@ -15,9 +15,9 @@ from click.testing import CliRunner
 import tyrefit
 from tyrefit.cli.main import cli
 from tyrefit.errors import PropertyFileError
-from tyrefit.io.tir import load_tir, write_tir
-from tyrefit.io.tir_document import parse_tir
-from tyrefit.io.tir_lint import lint_tir
+from tyrefit.io.tir.document import parse_tir
+from tyrefit.io.tir.lint import lint_tir
+from tyrefit.io.tir.tir import load_tir, write_tir
 
 #: an ADAMS PAC2002-style file (no FITTYP), trimmed to what a plausible tyre needs
 PAC2002 = """[MDI_HEADER]

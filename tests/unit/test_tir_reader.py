@@ -10,8 +10,8 @@ import pytest
 
 from tyrefit import models
 from tyrefit.errors import PropertyFileError
-from tyrefit.io.tir import load_tir, read_tir
-from tyrefit.io.tir_document import parse_tir, parse_tir_text
+from tyrefit.io.tir.document import parse_tir, parse_tir_text
+from tyrefit.io.tir.tir import load_tir, read_tir
 from tyrefit.params import ParameterSpec, ParamTable
 
 #: file → (model, dialect, FNOMIN, UNLOADED_RADIUS), from shared/data/tir/LICENSES.md
@@ -439,7 +439,7 @@ def test_truncated_file(tmp_path: Path, cut_after: str, message: str) -> None:
 def test_a_duplicated_key_means_its_last_value_in_reader_checker_and_writer(
         tmp_path: Path, bundled_tyres: Path) -> None:
     """FITTYP 61 then 62, PKY1 −45 then −30: every part of the chain takes the last."""
-    from tyrefit.io.tir_lint import lint_tir
+    from tyrefit.io.tir.lint import lint_tir
     from tyrefit.tyre import load
 
     text = (bundled_tyres / "mf61_fsae_defaults.tir").read_text()

@@ -10,8 +10,8 @@ import pytest
 
 from tyrefit import __version__, models
 from tyrefit.errors import OutputError, PropertyFileError
-from tyrefit.io.tir import load_tir, write_tir
-from tyrefit.io.tir_document import parse_tir
+from tyrefit.io.tir.document import parse_tir
+from tyrefit.io.tir.tir import load_tir, write_tir
 from tyrefit.params import ParameterSet
 
 MF61 = "mf61_255_55R20.tir"

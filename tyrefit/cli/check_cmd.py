@@ -7,7 +7,7 @@ import json
 import click
 
 from tyrefit.cli.common import json_flag_option
-from tyrefit.io.tir_lint import LintReport, lint_property_file
+from tyrefit.io.tir.lint import LintReport, lint_property_file
 
 _LABEL = {"error": "ERROR", "warning": "WARNING", "info": "INFO"}
 #: more defaulted parameters than this are summarised in one line (without --verbose)

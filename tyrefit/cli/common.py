@@ -87,7 +87,7 @@ def _check_errors(tyre) -> str:
                "range give undefined results)")
     if not source or not str(source).lower().endswith(".tir"):
         return default
-    from tyrefit.io.tir_lint import lint_tir
+    from tyrefit.io.tir.lint import lint_tir
 
     try:
         errors = [f for f in lint_tir(source).findings if f.severity == "error"]

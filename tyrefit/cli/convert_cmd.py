@@ -15,7 +15,7 @@ from tyrefit.cli.data_options import (
 )
 from tyrefit.conventions import CONVENTIONS, FRAME
 from tyrefit.errors import InputError
-from tyrefit.io.measurements import WRITE_FORMATS, write_measurements
+from tyrefit.io.formats import WRITE_FORMATS, write_measurements
 
 _DEFAULT_CONVENTION = {"native": FRAME, "ttc": "SAE", "tydex": FRAME, "mat": "SAE"}
 

@@ -26,7 +26,8 @@ import click
 
 from tyrefit.cli.common import note
 from tyrefit.conventions import CONVENTIONS
-from tyrefit.io.measurements import FORMATS, Measurement, read_measurements
+from tyrefit.io.formats import FORMATS, read_measurements
+from tyrefit.io.measurement import Measurement
 
 
 def measurement_options(command: Callable) -> Callable:

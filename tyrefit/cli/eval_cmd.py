@@ -99,7 +99,7 @@ def eval_cmd(tyre, inputs_path, grid, angle_unit, turn_slip, alpha_star, no_limi
     frame = _result_frame(tyre_obj, values, out)
     refuse_nonfinite(frame, tyre_obj, f"evaluating {tyre_obj.source or tyre_obj.name}")
     if output:
-        from tyrefit.io.measurements import write_measurements
+        from tyrefit.io.formats import write_measurements
 
         meta = {"source": "tyrefit eval", "model": tyre_obj.name,
                 "tyre": tyre_obj.source, "options": {k: v for k, v in options.items()}}

@@ -26,7 +26,7 @@ from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.errors import InputError, did_you_mean
 from tyrefit.fit.qualify import StagePreview, preview
 from tyrefit.fit.session import load_fit_data, resolve_fit
-from tyrefit.io.measurements import Measurement
+from tyrefit.io.measurement import Measurement
 from tyrefit.units import from_si, parse_quantity
 
 #: unit each channel is shown in (SI otherwise)

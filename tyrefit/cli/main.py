@@ -9,7 +9,7 @@ import warnings
 
 import click
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.errors import TyrefitError
 
 #: command name -> "module:function" (loaded only when used, so --help stays fast)

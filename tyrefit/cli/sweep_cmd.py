@@ -82,7 +82,8 @@ def sweep(tyre, model_name, rig, programme_name, overrides, output, fmt, precisi
       tyrefit sweep --programme consortium_round --set measurement.realism=lab -o raw.dat
     """
     from tyrefit.io.atomic import check_output
-    from tyrefit.io.measurements import sidecar_path, write_measurements
+    from tyrefit.io.formats import write_measurements
+    from tyrefit.io.measurement import sidecar_path
     from tyrefit.report.map_plots import figure_paths, map_figures, save_figures
     from tyrefit.rig import find_programme, find_rig, simulate
 

@@ -70,7 +70,8 @@ from tyrefit.conditioning.selection import (
 )
 from tyrefit.errors import InputError
 from tyrefit.io.atomic import atomic_open
-from tyrefit.io.measurements import Measurement, write_measurements
+from tyrefit.io.formats import write_measurements
+from tyrefit.io.measurement import Measurement
 
 __all__ = [
     "LEVEL_COLUMNS",

@@ -22,7 +22,7 @@ import lmfit
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.core import TyreModel
 from tyrefit.errors import ConfigError, FitError, did_you_mean
 from tyrefit.fit.data import FitData, inputs_from

@@ -22,7 +22,7 @@ from tyrefit.fit.fitter import fit
 from tyrefit.fit.plan import FitPlan
 from tyrefit.fit.result import FitResult
 from tyrefit.fit.starts import StartNote, prepare_start
-from tyrefit.io.measurements import Measurement
+from tyrefit.io.measurement import Measurement
 from tyrefit.params import ParameterSet
 
 #: conditioning used for fitting: outliers removed, up and down passes averaged, sweeps
@@ -243,7 +243,7 @@ def fit_files(
     a primary stage failed or the fitted parameters fail the file check
     (``result.findings``).
     """
-    from tyrefit.io.measurements import read_measurements
+    from tyrefit.io.formats import read_measurements
 
     tyre_model, start_params, plan = resolve_fit(model, start, plan)
     files = [paths] if isinstance(paths, (str, Path)) else list(paths)

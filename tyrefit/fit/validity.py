@@ -21,7 +21,7 @@ costs as much as a fit error of ``v`` (fraction of the channel's peak, the stage
 residual scale) at every fitted point: E = 1.05 everywhere weighs like a 5 % fit error.
 
 :func:`check_fitted` runs the model's own checks on a parameter set: for the Magic
-Formula :func:`tyrefit.io.tir_mf_lint.lint` (what ``tyrefit check`` runs on a ``.tir``);
+Formula :func:`tyrefit.io.tir.mf_lint.lint` (what ``tyrefit check`` runs on a ``.tir``);
 for other models their ``check`` method where they have one, and whether the model
 evaluates the parameters at all (cross-parameter rules such as Gim's CARCASS_RADIUS <
 UNLOADED_RADIUS).
@@ -120,7 +120,7 @@ CONTINUATION = (0.03, 0.1, 0.3, 1.0)
 
 def mf_version(model: TyreModel) -> str | None:
     """``"52"``, ``"61"`` or ``"62"`` for a Magic Formula model, else None."""
-    from tyrefit.io.tir_mf import is_mf_model
+    from tyrefit.io.tir.mf import is_mf_model
 
     return model.name.lower().removeprefix("mf") if is_mf_model(model.name) else None
 
@@ -290,13 +290,13 @@ def check_fitted(model: TyreModel, params: ParameterSet) -> list[Finding]:
     """The findings ``tyrefit check`` would report for ``params`` of ``model`` written to a
     file (model checks only: no parse, unit or default notes), errors first.
 
-    Magic Formula: :func:`tyrefit.io.tir_mf_lint.lint` (signs, ranges, C > 0, D > 0,
+    Magic Formula: :func:`tyrefit.io.tir.mf_lint.lint` (signs, ranges, C > 0, D > 0,
     E <= 1 over the declared ranges, slip stiffnesses). Other models: their ``check``
     method if they have one, and an error when the model refuses to evaluate the
     parameters at its neutral inputs.
     """
     if mf_version(model) is not None:
-        from tyrefit.io import tir_mf_lint
+        from tyrefit.io.tir import mf_lint as tir_mf_lint
 
         found = tir_mf_lint.lint(params, model.name)
     else:

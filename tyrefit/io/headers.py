@@ -31,7 +31,7 @@ SAE when it has consortium names and no ISO-W marker, ISO-W when it has ISO-W ma
 ISO-W — ``fy``, ``Fz``, ``alpha``, ``mz``, ... — or MFeval-only or TYDEX names) and no
 consortium name, ISO-W with a note when it has only names that mean the same in both
 (``FX``, ``SA``, ``t``); both kinds of marker together are an error. Every assumption
-is a note of the :class:`~tyrefit.io.measurements.Measurement` ("header units read:
+is a note of the :class:`~tyrefit.io.measurement.Measurement` ("header units read:
 Fy[N] -> fy N, ...").
 Anything in doubt — an unknown name, an unknown unit, a cell without a unit, the same
 channel twice — is an :class:`~tyrefit.errors.InputError` naming the column, with the
@@ -47,7 +47,7 @@ from pathlib import Path
 from tyrefit.conventions import GLOSSARY, convention_name, sign
 from tyrefit.errors import InputError, TyrefitError, did_you_mean
 from tyrefit.io import ttc, tydex
-from tyrefit.io.measurements import Measurement, SourceChannel, build_measurement
+from tyrefit.io.measurement import Measurement, SourceChannel, build_measurement
 from tyrefit.io.tabular import (
     check_readable,
     head_lines,
@@ -142,6 +142,16 @@ def self_describing(cells: list[str]) -> list[str]:
     found = [cell for cell in cells if (parsed := parse_cell(cell)) is not None
              and parsed.unit is not None]
     return found if len(found) >= max(2, (len(cells) + 1) // 2) else []
+
+
+def sniff_header(path: Path, head: bytes, suffixes: tuple[str, ...]) -> str | None:
+    """Why ``path`` is a CSV whose header cells carry their units, None if it is not."""
+    lines = head_lines(head, 8)
+    described = self_describing(header_cells(lines[0])) if lines else []
+    if not described:
+        return None
+    return (f"header cells name their units ({', '.join(described[:4])}"
+            f"{', ...' if len(described) > 4 else ''})")
 
 
 def decide_convention(channels: list[NamedChannel], *, path: Path | None,

@@ -42,7 +42,7 @@ import numpy as np
 
 from tyrefit.conventions import GLOSSARY, convention_name
 from tyrefit.errors import InputError, TyrefitError, did_you_mean
-from tyrefit.io.measurements import Measurement, SourceChannel, build_measurement
+from tyrefit.io.measurement import Measurement, SourceChannel, build_measurement
 from tyrefit.io.tabular import (
     check_readable,
     head_lines,

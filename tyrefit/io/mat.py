@@ -46,13 +46,13 @@ from typing import Any
 
 import numpy as np
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.conventions import GLOSSARY, convention_name
 from tyrefit.errors import InputError, did_you_mean
 from tyrefit.io import ttc
 from tyrefit.io.atomic import atomic_open
 from tyrefit.io.headers import NamedChannel, decide_convention, parse_cell
-from tyrefit.io.measurements import (
+from tyrefit.io.measurement import (
     Measurement,
     SourceChannel,
     build_measurement,
@@ -83,6 +83,17 @@ def mat_version(head: bytes) -> str | None:
     if head.startswith(V5_MAGIC):
         return "5"
     return None
+
+
+def sniff_mat(path: Path, head: bytes, suffixes: tuple[str, ...]) -> str | None:
+    """Why ``path`` is a MATLAB file (its signature, else a suffix of ``suffixes``), None
+    if it is not one."""
+    version = mat_version(head)
+    if version is not None:
+        return ("HDF5 signature (MATLAB v7.3)" if version == "7.3"
+                else "'MATLAB 5.0 MAT-file' header")
+    suffix = path.suffix.lower()
+    return f"{suffix} suffix" if suffix in suffixes else None
 
 
 def read_head(path: Path) -> bytes | None:

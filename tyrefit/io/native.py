@@ -25,7 +25,7 @@ from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.errors import InputError, OutputError
 from tyrefit.io.atomic import atomic_path, check_output
 from tyrefit.io.input_files import require_file
-from tyrefit.io.measurements import (
+from tyrefit.io.measurement import (
     CONDITIONING_COLUMNS,
     Measurement,
     SourceChannel,
@@ -49,13 +49,37 @@ from tyrefit.io.tabular import (
 
 PARQUET_KEY = b"tyrefit"
 TEXT_COLUMNS = frozenset({"segment_class"})
+#: suffixes that make a file Parquet
+PARQUET_SUFFIXES = (".parquet", ".pq")
+
+
+def sniff_parquet(path: Path, head: bytes, suffixes: tuple[str, ...]) -> str | None:
+    """"Parquet file" when ``head`` has the Parquet signature or the suffix is one of
+    ``suffixes``, else None."""
+    if head.startswith(b"PAR1") or path.suffix.lower() in suffixes:
+        return "Parquet file"
+    return None
+
+
+def sniff_native_csv(path: Path, head: bytes, suffixes: tuple[str, ...]) -> str | None:
+    """Why ``path`` is a native CSV (at least two, and half, of its header cells are
+    glossary names), None if it is not one."""
+    lines = head_lines(head, 8)
+    if not lines:
+        return None
+    cells = split_cells(lines[0], sniff_delimiter(lines[0]))
+    known = [c for c in cells if c in GLOSSARY]
+    if not cells or len(known) < max(2, len(cells) // 2):
+        return None
+    sidecar = " and a .meta.json sidecar" if sidecar_path(path).exists() else ""
+    return f"header of glossary names ({', '.join(known[:6])}){sidecar}"
 
 
 def read_native(path: Path, *, convention: str | None = None,
                 side: str | None = None) -> Measurement:
     """Read a native CSV or Parquet file (``convention`` overrides ISO-W if given)."""
     head = check_readable(path)
-    if head.startswith(b"PAR1") or path.suffix.lower() in (".parquet", ".pq"):
+    if head.startswith(b"PAR1") or path.suffix.lower() in PARQUET_SUFFIXES:
         return _read_parquet(path, convention=convention, side=side)
     return _read_csv(path, head, convention=convention, side=side)
 
@@ -65,7 +89,7 @@ def write_native(path: str | Path, measurement: Measurement, *,
     """Write ``measurement`` as native CSV (+ sidecar) or Parquet, chosen by extension."""
     path = Path(path)
     metadata = _file_metadata(measurement)
-    if path.suffix.lower() in (".parquet", ".pq"):
+    if path.suffix.lower() in PARQUET_SUFFIXES:
         return _write_parquet(path, measurement, metadata, overwrite=overwrite)
     if path.suffix.lower() != ".csv":
         raise OutputError(f"native files end in .csv or .parquet, not '{path.suffix}'",

@@ -22,11 +22,11 @@ def read_property_file(path: str | Path) -> tuple[TyreModel, ParameterSet]:
     path = Path(path)
     kind = property_kind(path)
     if kind == "tir":
-        from tyrefit.io.tir import load_tir
+        from tyrefit.io.tir.tir import load_tir
 
         name, params = load_tir(path)
     else:
-        from tyrefit.io.toml_props import load_toml
+        from tyrefit.io.tir.toml_props import load_toml
 
         name, params = load_toml(path)
     return models.get(name), params
@@ -39,10 +39,10 @@ def write_property_file(
     """Write ``params`` of ``model`` in the model's own file format (atomic)."""
     fmt = getattr(model, "file_format", "toml")
     if fmt == "tir":
-        from tyrefit.io.tir import write_tir
+        from tyrefit.io.tir.tir import write_tir
 
         return write_tir(path, model.name, params, overwrite=overwrite, **kwargs)
-    from tyrefit.io.toml_props import write_toml
+    from tyrefit.io.tir.toml_props import write_toml
 
     return write_toml(path, model.name, params, overwrite=overwrite)
 

@@ -51,11 +51,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.conventions import GLOSSARY, convention_name
 from tyrefit.errors import InputError, OutputError, did_you_mean
 from tyrefit.io.atomic import atomic_open
-from tyrefit.io.measurements import (
+from tyrefit.io.measurement import (
     Measurement,
     SourceChannel,
     build_measurement,
@@ -113,6 +113,16 @@ def find_channel_line(lines: list[str]) -> tuple[int, list[str]] | None:
         if found >= 3 and (best is None or found > best[0]):
             best = (found, index, cells)
     return None if best is None else (best[1], best[2])
+
+
+def sniff_ttc(path: Path, head: bytes, suffixes: tuple[str, ...]) -> str | None:
+    """Why ``path`` is a TTC-like file (a line of TTC channel names), None if not."""
+    located = find_channel_line(head_lines(head, 8))
+    if located is None:
+        return None
+    index, names = located
+    return (f"line {index + 1} holds TTC channel names "
+            f"({', '.join(names[:6])}{', ...' if len(names) > 6 else ''})")
 
 
 def read_ttc(path: Path, *, convention: str | None = None,

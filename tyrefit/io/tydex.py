@@ -47,11 +47,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.conventions import FRAME, GLOSSARY, convention_name
 from tyrefit.errors import InputError, OutputError, TyrefitError, did_you_mean
 from tyrefit.io.atomic import atomic_open
-from tyrefit.io.measurements import (
+from tyrefit.io.measurement import (
     Measurement,
     SourceChannel,
     build_measurement,
@@ -63,6 +63,7 @@ from tyrefit.io.tabular import (
     check_readable,
     decode,
     fixed_widths,
+    head_lines,
     locate_row,
     read_numeric_block,
     write_delimited,
@@ -94,6 +95,15 @@ _NOMINAL_TEXT = {"FNOMIN": "Nominal load", "NOMPRES": "Nominal inflation pressur
                  "LONGVL": "Nominal test speed", "UNLOADED_RADIUS": "Unloaded radius",
                  "RIM_RADIUS": "Rim radius", "RIM_WIDTH": "Rim width"}
 _KEYWORD = re.compile(r"^\*\*\s*([A-Za-z]+)")
+
+
+def sniff_tydex(path: Path, head: bytes, suffixes: tuple[str, ...]) -> str | None:
+    """Why ``path`` is a TYDEX file (a suffix of ``suffixes``, or ``**HEADER`` /
+    ``**MEASURCHANNELS`` in its first lines), None if it is not one."""
+    upper = "\n".join(head_lines(head, 8)).upper()
+    if path.suffix.lower() in suffixes or "**HEADER" in upper or "**MEASURCHANNELS" in upper:
+        return "TYDEX keywords (**HEADER / **MEASURCHANNELS)"
+    return None
 
 
 def read_tydex(path: Path, *, convention: str | None = None,

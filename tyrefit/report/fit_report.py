@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.conditioning.levels import same_level_ids
 from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.core import TyreModel, as_inputs

@@ -55,7 +55,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.conventions import FRAME
 from tyrefit.core import TyreInputs
 from tyrefit.errors import ConfigError
@@ -130,7 +130,7 @@ class RigRun:
 
     def to_measurement(self):
         """The run as a :class:`tyrefit.io.measurements.Measurement`."""
-        from tyrefit.io.measurements import Measurement
+        from tyrefit.io.measurement import Measurement
 
         return Measurement(data=self.data, metadata=dict(self.metadata), source=None,
                            format="native", notes=list(self.notes))

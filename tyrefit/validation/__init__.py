@@ -36,7 +36,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
-from tyrefit import __version__
+from tyrefit._version import __version__
 from tyrefit.errors import InputError, OutputError
 from tyrefit.io.atomic import atomic_path
 from tyrefit.validation.summary import GROUPS, SCHEMA_ID, Metric, Summary, failed, skipped

@@ -25,7 +25,7 @@ import numpy as np
 from tyrefit.fit import default_plan
 from tyrefit.fit.result import FitResult
 from tyrefit.fit.session import load_fit_data, run_fit
-from tyrefit.io.measurements import read_measurements, write_measurements
+from tyrefit.io.formats import read_measurements, write_measurements
 from tyrefit.models import get as get_model
 from tyrefit.rig import Rig, find_rig, parse_programme, simulate
 from tyrefit.rig.drum import uses_curvature

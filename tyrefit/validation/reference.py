@@ -31,7 +31,7 @@ import pandas as pd
 from tyrefit.conventions import GLOSSARY
 from tyrefit.core import as_inputs
 from tyrefit.errors import InputError, TyrefitError
-from tyrefit.io.tir import load_tir
+from tyrefit.io.tir.tir import load_tir
 from tyrefit.models import get
 from tyrefit.validation.summary import Metric, failed, measured, skipped
 

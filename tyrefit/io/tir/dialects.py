@@ -1,17 +1,12 @@
-"""Which model a ``.tir`` file is for, and how that family of files is spelled.
+"""How a family of ``.tir`` files is spelled, and which models read ``.tir`` files.
 
 A :class:`TirDialect` ties a family of ``.tir`` files to a registered model: the
 settings it writes in ``[MODEL]`` (``PROPERTY_FILE_FORMAT``, ``FITTYP``, ...), the
 alternative key spellings it reads and writes, keys that may not take defaults, and
-defaults that follow another value. :func:`select_dialect` chooses one for a parsed
-document:
-
-1. the Magic Formula table (:mod:`tyrefit.io.tir_mf`) decides from ``FITTYP`` and
-   ``PROPERTY_FILE_FORMAT``;
-2. otherwise any registered model with ``file_format == "tir"`` whose ``tir_format``
-   (or one of its ``tir_formats``) equals the file's ``PROPERTY_FILE_FORMAT``
-   (case-insensitive) is chosen, with its spec names as the ``.tir`` keys;
-3. otherwise the file is refused with the list of known formats.
+defaults that follow another value. The Magic Formula dialects are in
+:mod:`tyrefit.io.tir.mf` (which builds on this module); any other registered model with
+``file_format == "tir"`` gets :func:`generic_dialect`, its spec names as the keys. The
+choice for a file is :func:`tyrefit.io.tir.tir.select_dialect`.
 """
 
 from __future__ import annotations
@@ -21,10 +16,9 @@ from dataclasses import dataclass, field
 
 from tyrefit import models
 from tyrefit.core import TyreModel
-from tyrefit.errors import PropertyFileError, did_you_mean
-from tyrefit.io.tir_document import TirDocument, TirLine
+from tyrefit.io.tir.document import TirDocument, TirLine
 
-#: PROPERTY_FILE_FORMAT keys (:func:`tyrefit.io.tir_mf.format_key`) of other tyre models
+#: PROPERTY_FILE_FORMAT keys (``format_key`` of :mod:`tyrefit.io.tir.mf`) of other tyre models
 #: ``.tir`` files, named in the error instead of a misleading "did you mean"
 OTHER_FORMATS = {
     "FTIRE": "COSIN FTire", "CDTIRE": "CDTire", "CDTIRE20": "CDTire", "CDTIRE30": "CDTire",
@@ -111,68 +105,3 @@ def generic_dialect(model: TyreModel, spelling: str | None = None) -> TirDialect
         settings={"PROPERTY_FILE_FORMAT": formats[0]},
         required=tuple(n for n, p in model.spec.items() if p.required),
     )
-
-
-def select_dialect(doc: TirDocument) -> Selection:
-    """Choose the dialect (and so the model) of a parsed ``.tir`` document."""
-    from tyrefit.io import tir_mf
-
-    chosen = tir_mf.select(doc)
-    if chosen is not None:
-        return chosen
-    fmt_line = setting(doc, "PROPERTY_FILE_FORMAT")
-    fmt = str(fmt_line.value).strip() if fmt_line is not None else None
-    known: dict[str, TyreModel] = {}
-    loaded, broken = tir_models()
-    for model in loaded.values():
-        for spelling in model_formats(model):
-            known.setdefault(spelling.upper(), model)
-    if fmt is not None and fmt.upper() in known:
-        model = known[fmt.upper()]
-        dialect = generic_dialect(model, fmt)
-        return Selection(dialect, f"PROPERTY_FILE_FORMAT '{fmt}' → {dialect.title} "
-                                  f"(model {model.name})")
-    names = sorted(set(tir_mf.FORMAT_NAMES) | set(known))
-    unloadable = f" (models that failed to load: {', '.join(broken)})" if broken else ""
-    other = OTHER_FORMATS.get(tir_mf.format_key(fmt)) if fmt is not None else None
-    if other is not None:
-        raise PropertyFileError(
-            f"PROPERTY_FILE_FORMAT '{fmt}': a {other} property file; tyrefit has no model "
-            "for it", path=doc.source, line=fmt_line.number, column="PROPERTY_FILE_FORMAT",
-            hint="tyrefit's .tir formats: " + ", ".join(names)
-            + "; a Magic Formula file gives FITTYP" + unloadable,
-        )
-    if fmt is None:
-        raise PropertyFileError(
-            "no FITTYP and no PROPERTY_FILE_FORMAT: cannot tell which tyre model the file "
-            "is for", path=doc.source,
-            hint="add FITTYP (5, 6, 21, 52: MF 5.2; 61: MF 6.1; 62: MF 6.2) or "
-            "PROPERTY_FILE_FORMAT (" + ", ".join(f"'{n}'" for n in names) + ") to [MODEL]"
-            + unloadable,
-        )
-    raise PropertyFileError(
-        f"unknown PROPERTY_FILE_FORMAT '{fmt}'", path=doc.source, line=fmt_line.number,
-        column="PROPERTY_FILE_FORMAT",
-        hint=(did_you_mean(fmt, names) or "known formats: " + ", ".join(names)
-              + "; a Magic Formula file can instead give FITTYP") + unloadable,
-    )
-
-
-def target_dialect(model: TyreModel, name: str | None) -> TirDialect:
-    """The dialect called ``name`` for writing ``model`` (None: the model's default)."""
-    from tyrefit.io import tir_mf
-
-    if tir_mf.is_mf_model(model.name):
-        return tir_mf.write_dialect(model.name, name)
-    formats = model_formats(model)
-    if not formats:
-        raise PropertyFileError(
-            f"model {model.name} has no .tir format",
-            hint="models without a tir_format are written as TOML property files",
-        )
-    if name is not None and name.upper() not in {f.upper() for f in formats}:
-        raise PropertyFileError(
-            f"model {model.name} cannot be written as dialect '{name}'",
-            hint="its .tir formats: " + ", ".join(formats),
-        )
-    return generic_dialect(model, name)

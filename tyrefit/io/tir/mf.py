@@ -1,7 +1,7 @@
 """The Magic Formula dialect table of the ``.tir`` reader and writer.
 
 Everything tyrefit knows about how Magic Formula files are spelled lives here; the
-parser (:mod:`tyrefit.io.tir_document`) and the reader/writer (:mod:`tyrefit.io.tir`)
+parser (:mod:`tyrefit.io.tir.document`) and the reader/writer (:mod:`tyrefit.io.tir`)
 stay model-agnostic.
 
 **Version selection.** ``FITTYP`` decides when present: 5 (MF-Tyre 5.0, e.g. the Chrono
@@ -52,8 +52,8 @@ import re
 from dataclasses import dataclass, field
 
 from tyrefit.errors import PropertyFileError, did_you_mean
-from tyrefit.io.tir_dialects import Selection, TirDialect, setting
-from tyrefit.io.tir_document import TirDocument
+from tyrefit.io.tir.dialects import Selection, TirDialect, setting
+from tyrefit.io.tir.document import TirDocument
 
 FITTYP_MODELS = {5: "mf52", 6: "mf52", 21: "mf52", 52: "mf52", 61: "mf61", 62: "mf62"}
 #: PROPERTY_FILE_FORMAT → model, keyed by :func:`format_key` (case and punctuation

@@ -5,7 +5,7 @@ required value and out-of-bounds value is reported, not just the first), then ad
 the model choice and its reason, the parameters that took defaults, duplicated keys,
 numbers written in quotes, vendor-section lines kept as text, a missing ``[UNITS]``,
 keys kept as extras, tool-compatibility notes (line endings, FITTYP), and the model's own
-checks (Magic Formula: :mod:`tyrefit.io.tir_mf_lint`; other models: their ``check``
+checks (Magic Formula: :mod:`tyrefit.io.tir.mf_lint`; other models: their ``check``
 method, if they have one).
 """
 
@@ -17,7 +17,7 @@ from typing import Any
 
 from tyrefit import models
 from tyrefit.core import Finding
-from tyrefit.io.tir import MDI_KEYS, TirReading, read_tir
+from tyrefit.io.tir.tir import MDI_KEYS, TirReading, read_tir
 
 SEVERITIES = ("error", "warning", "info")
 #: parse problems listed one by one; the rest are counted in one finding
@@ -70,7 +70,7 @@ def lint_property_file(path: str | Path) -> LintReport:
     path = Path(path)
     if property_kind(path) == "tir":
         return lint_tir(path)
-    from tyrefit.io.toml_props import load_toml
+    from tyrefit.io.tir.toml_props import load_toml
 
     name, params = load_toml(path)
     model = models.get(name)
@@ -160,7 +160,7 @@ def _units(reading: TirReading) -> list[Finding]:
 
 
 def _line_endings(reading: TirReading) -> list[Finding]:
-    from tyrefit.io import tir_mf
+    from tyrefit.io.tir import mf as tir_mf
 
     if reading.model is None or not tir_mf.is_mf_model(reading.model.name):
         return []
@@ -203,7 +203,8 @@ def _extras(reading: TirReading) -> list[Finding]:
 
 
 def _model_checks(reading: TirReading, already: set[str | None]) -> list[Finding]:
-    from tyrefit.io import tir_mf, tir_mf_lint
+    from tyrefit.io.tir import mf as tir_mf
+    from tyrefit.io.tir import mf_lint as tir_mf_lint
 
     model = reading.model
     if tir_mf.is_mf_model(model.name):

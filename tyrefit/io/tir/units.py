@@ -22,7 +22,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from tyrefit.errors import PropertyFileError, did_you_mean
-from tyrefit.io.tir_document import TirDocument
+from tyrefit.io.tir.document import TirDocument
 
 BASE_DIMENSIONS = ("length", "force", "angle", "mass", "time", "pressure")
 

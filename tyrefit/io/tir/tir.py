@@ -2,12 +2,18 @@
 
 Reading (:func:`load_tir`) runs four steps, each in its own module:
 
-1. :mod:`tyrefit.io.tir_document` parses the TeimOrbit syntax losslessly (comments,
+1. :mod:`tyrefit.io.tir.document` parses the TeimOrbit syntax losslessly (comments,
    section order, tables, unknown keys, line endings);
-2. :mod:`tyrefit.io.tir_dialects` chooses the model (Magic Formula by FITTYP /
-   PROPERTY_FILE_FORMAT through :mod:`tyrefit.io.tir_mf`; any other registered ``.tir``
-   model by its ``tir_format``) and says why;
-3. :mod:`tyrefit.io.tir_units` converts the file's ``[UNITS]`` to SI, using each
+2. :func:`select_dialect` chooses the model (Magic Formula by FITTYP /
+   PROPERTY_FILE_FORMAT through :mod:`tyrefit.io.tir.mf`; any other registered ``.tir``
+   model by its ``tir_format``, :mod:`tyrefit.io.tir.dialects`) and says why:
+
+   a. the Magic Formula table decides from ``FITTYP`` and ``PROPERTY_FILE_FORMAT``;
+   b. otherwise any registered model with ``file_format == "tir"`` whose ``tir_format``
+      (or one of its ``tir_formats``) equals the file's ``PROPERTY_FILE_FORMAT``
+      (case-insensitive) is chosen, with its spec names as the ``.tir`` keys;
+   c. otherwise the file is refused with the list of known formats;
+3. :mod:`tyrefit.io.tir.units` converts the file's ``[UNITS]`` to SI, using each
    parameter's unit from the model's spec;
 4. this module maps keys to spec names (aliases resolved, original spelling kept), fills
    defaults from the spec and builds the set with ``spec.make``.
@@ -18,7 +24,7 @@ reason for the model choice), ``document`` (the parsed file), ``units`` (the dec
 differs) and ``notes``. ``extras`` holds every key the model does not know, string
 settings included (``TYRESIDE``, ``PROPERTY_FILE_FORMAT``, ``FILE_TYPE``, ...), as written
 (no unit conversion), and each table section as ``extras["[SHAPE]"]``: a tuple of
-:class:`~tyrefit.io.tir_document.TirTable` (a repeated section gives several).
+:class:`~tyrefit.io.tir.document.TirTable` (a repeated section gives several).
 
 Writing (:func:`write_tir`) edits the source document when there is one (so comments,
 order, alignment and unknown keys survive, and unchanged values keep their original
@@ -34,12 +40,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from tyrefit import __version__, models
+from tyrefit import models
+from tyrefit._version import __version__
 from tyrefit.core import TyreModel
-from tyrefit.errors import OutputError, ParameterError, PropertyFileError
+from tyrefit.errors import OutputError, ParameterError, PropertyFileError, did_you_mean
 from tyrefit.io.atomic import atomic_path
-from tyrefit.io.tir_dialects import Selection, TirDialect, select_dialect, target_dialect
-from tyrefit.io.tir_document import (
+from tyrefit.io.tir import mf as tir_mf
+from tyrefit.io.tir.dialects import (
+    OTHER_FORMATS,
+    Selection,
+    TirDialect,
+    generic_dialect,
+    model_formats,
+    setting,
+    tir_models,
+)
+from tyrefit.io.tir.document import (
     TirDocument,
     TirEditor,
     TirLine,
@@ -49,7 +65,7 @@ from tyrefit.io.tir_document import (
     read_tir_text,
     rule,
 )
-from tyrefit.io.tir_units import SI, SI_SPELLING, UnitSystem, document_units
+from tyrefit.io.tir.units import SI, SI_SPELLING, UnitSystem, document_units
 from tyrefit.params import ParameterSet, ParameterSpec
 
 #: keys that belong in [MDI_HEADER] when tyrefit adds them
@@ -61,7 +77,7 @@ class TirReading:
     """What the reader learnt from one file (``load_tir`` and ``tyrefit check`` use it).
 
     ``values`` are the SI values the file gives (spec names); ``linked`` the names that
-    took another item's value (see :class:`~tyrefit.io.tir_dialects.TirDialect`);
+    took another item's value (see :class:`~tyrefit.io.tir.dialects.TirDialect`);
     ``problems`` every error found (a strict read raises the first).
     """
 
@@ -533,3 +549,69 @@ def _extra_text(line: TirLine, value: Any) -> str:
     if isinstance(value, str):
         return format_string(value) if line.quoted or not value.strip() else value
     return format_number(float(value))
+
+
+# --------------------------------------------------------------------------------------
+# dialect selection
+# --------------------------------------------------------------------------------------
+
+
+def select_dialect(doc: TirDocument) -> Selection:
+    """Choose the dialect (and so the model) of a parsed ``.tir`` document."""
+    chosen = tir_mf.select(doc)
+    if chosen is not None:
+        return chosen
+    fmt_line = setting(doc, "PROPERTY_FILE_FORMAT")
+    fmt = str(fmt_line.value).strip() if fmt_line is not None else None
+    known: dict[str, TyreModel] = {}
+    loaded, broken = tir_models()
+    for model in loaded.values():
+        for spelling in model_formats(model):
+            known.setdefault(spelling.upper(), model)
+    if fmt is not None and fmt.upper() in known:
+        model = known[fmt.upper()]
+        dialect = generic_dialect(model, fmt)
+        return Selection(dialect, f"PROPERTY_FILE_FORMAT '{fmt}' → {dialect.title} "
+                                  f"(model {model.name})")
+    names = sorted(set(tir_mf.FORMAT_NAMES) | set(known))
+    unloadable = f" (models that failed to load: {', '.join(broken)})" if broken else ""
+    other = OTHER_FORMATS.get(tir_mf.format_key(fmt)) if fmt is not None else None
+    if other is not None:
+        raise PropertyFileError(
+            f"PROPERTY_FILE_FORMAT '{fmt}': a {other} property file; tyrefit has no model "
+            "for it", path=doc.source, line=fmt_line.number, column="PROPERTY_FILE_FORMAT",
+            hint="tyrefit's .tir formats: " + ", ".join(names)
+            + "; a Magic Formula file gives FITTYP" + unloadable,
+        )
+    if fmt is None:
+        raise PropertyFileError(
+            "no FITTYP and no PROPERTY_FILE_FORMAT: cannot tell which tyre model the file "
+            "is for", path=doc.source,
+            hint="add FITTYP (5, 6, 21, 52: MF 5.2; 61: MF 6.1; 62: MF 6.2) or "
+            "PROPERTY_FILE_FORMAT (" + ", ".join(f"'{n}'" for n in names) + ") to [MODEL]"
+            + unloadable,
+        )
+    raise PropertyFileError(
+        f"unknown PROPERTY_FILE_FORMAT '{fmt}'", path=doc.source, line=fmt_line.number,
+        column="PROPERTY_FILE_FORMAT",
+        hint=(did_you_mean(fmt, names) or "known formats: " + ", ".join(names)
+              + "; a Magic Formula file can instead give FITTYP") + unloadable,
+    )
+
+
+def target_dialect(model: TyreModel, name: str | None) -> TirDialect:
+    """The dialect called ``name`` for writing ``model`` (None: the model's default)."""
+    if tir_mf.is_mf_model(model.name):
+        return tir_mf.write_dialect(model.name, name)
+    formats = model_formats(model)
+    if not formats:
+        raise PropertyFileError(
+            f"model {model.name} has no .tir format",
+            hint="models without a tir_format are written as TOML property files",
+        )
+    if name is not None and name.upper() not in {f.upper() for f in formats}:
+        raise PropertyFileError(
+            f"model {model.name} cannot be written as dialect '{name}'",
+            hint="its .tir formats: " + ", ".join(formats),
+        )
+    return generic_dialect(model, name)
