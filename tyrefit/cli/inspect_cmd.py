@@ -58,7 +58,7 @@ _CORE = ("t", "fz", "alpha", "kappa", "gamma", "p", "vx", "fx", "fy", "mz", "mx"
 @click.option("--model", "model_name", metavar="NAME", default="mf61", show_default=True,
               help="Model whose fit plan is dry-run on the data: mf61, mf62, mf52, gim, "
               "guo_xu, fiala.")
-@click.option("--plan", "plan_path", type=click.Path(path_type=Path),
+@click.option("--plan", "plan_path", type=click.Path(path_type=Path), metavar="FILE",
               help="Fit plan TOML to dry-run instead of the model's built-in plan.")
 @overwrite_option
 @quiet_option

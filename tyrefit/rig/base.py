@@ -178,14 +178,14 @@ PLAUSIBLE = {"force": 1e6, "moment": 1e5, "length": 100.0, "angle": math.pi,
 
 
 def _quantity(dimension: str, positive: bool = False, non_negative: bool = False,
-              low: float = 0.0) -> Reader:
+              low: float = 0.0, high: float | None = None) -> Reader:
     def read(value: Any) -> float:
         q = parse_quantity(value, dimension, relative=False)
         if positive and not q.si > 0:
             raise ConfigError(f"{q} must be positive")
         if non_negative and q.si < 0:
             raise ConfigError(f"{q} must not be negative")
-        limit = PLAUSIBLE.get(dimension, math.inf)
+        limit = PLAUSIBLE.get(dimension, math.inf) if high is None else high
         if not math.isfinite(q.si) or abs(q.si) > limit or (low and abs(q.si) < low):
             raise ConfigError(f"{q} is not a plausible {dimension.replace('_', ' ')} for "
                               "a rig setting" + (f" (between {low:g} and {limit:g} in SI)"
@@ -238,7 +238,9 @@ SCHEMA: dict[str, dict[str, Reader]] = {
             "description": _text},
     "surface": {"friction_scale": _number(positive=True, maximum=5.0),
                 "description": _text},
-    "drum": {"radius": _quantity("length", low=0.05), "side": _choice("outside", "inside")},
+    # any large drum is a drum (1e12 m is the flat-track limit of the validation)
+    "drum": {"radius": _quantity("length", low=0.05, high=math.inf),
+             "side": _choice("outside", "inside")},
     "control": {"vertical": _choice(*VERTICAL_CONTROLS)},
     "limits": {"max_speed": _quantity("speed", positive=True),
                "max_alpha": _quantity("angle", positive=True),
