@@ -6,8 +6,9 @@ All arrays are 1-D float64, one operating point per element, ISO-W, SI, radians
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -183,15 +184,85 @@ class ModelOption:
     doc: str = ""
 
 
+#: set-point channel → the property-file names of its valid range (the ``.tir`` validity
+#: sections); a model declares the ones its spec has (:func:`range_parameters`)
+RANGE_PARAMETERS: Mapping[str, tuple[str, str]] = MappingProxyType({
+    "fz": ("FZMIN", "FZMAX"), "kappa": ("KPUMIN", "KPUMAX"),
+    "alpha": ("ALPMIN", "ALPMAX"), "gamma": ("CAMMIN", "CAMMAX"),
+    "p": ("PRESMIN", "PRESMAX"),
+})
+
+#: property-file kinds a model reads and writes
+FILE_FORMATS = ("tir", "toml")
+
+
+def range_parameters(names: Iterable[str]) -> dict[str, tuple[str, str]]:
+    """The entries of :data:`RANGE_PARAMETERS` whose two names are both in ``names``
+    (for example a parameter spec)."""
+    have = set(names)
+    return {ch: pair for ch, pair in RANGE_PARAMETERS.items() if set(pair) <= have}
+
+
+@dataclass(frozen=True, eq=False)
+class ModelTraits:
+    """What a tyre model is, as plain data (every consumer reads these; no probing).
+
+    ``family``: models sharing equations and a fit plan (``"mf"``, ``"analytical"``,
+    ``"brush"``; a plan's ``model = "mf"`` names every member). ``file_format``: the
+    property-file kind read and written (``"tir"`` or ``"toml"``); ``tir_formats``: the
+    ``.tir`` dialects or ``PROPERTY_FILE_FORMAT`` spellings it reads, the first the one
+    it writes. ``default_file``: a bundled property file under ``data/tyres/`` giving its
+    default parameters (None: the spec defaults). ``uses_curvature``: the contact follows
+    the surface-curvature input (drum rigs). ``free_rolling_reference``: no longitudinal
+    shift, so measured slip (zero at free rolling) is offset from its kappa by the rolling
+    resistance. ``friction``: the parameters a surface friction scale multiplies.
+    ``start``: the fit's start recipe as keyword values of
+    :class:`tyrefit.fit.starts.StartRecipe` (empty: its defaults). ``plan``: the built-in
+    fit plan, a file name in ``tyrefit/fit/plans/`` or an absolute path (None: none).
+    ``valid_ranges``: set-point channel → (low, high) parameter names of its valid range.
+    ``checks``: parameter checks → findings (None: none beyond the bounds).
+    ``asymmetry``: parameters that break the odd symmetry of ``fy(alpha)`` and
+    ``fx(kappa)`` at zero camber.
+    """
+
+    name: str
+    title: str
+    family: str
+    spec: ParameterSpec
+    references: tuple[str, ...] = ()
+    variant: str | None = None
+    file_format: str = "toml"
+    tir_formats: tuple[str, ...] = ()
+    default_file: str | None = None
+    uses_curvature: bool = False
+    free_rolling_reference: bool = False
+    friction: tuple[str, ...] = ()
+    start: Mapping[str, Any] = field(default_factory=dict)
+    plan: str | None = None
+    valid_ranges: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    checks: Callable[[ParameterSet], Sequence[Finding]] | None = None
+    asymmetry: tuple[str, ...] = ()
+
+    @property
+    def tir_format(self) -> str | None:
+        """The ``.tir`` dialect written (the first of ``tir_formats``), or None."""
+        return self.tir_formats[0] if self.tir_formats else None
+
+
 @runtime_checkable
 class TyreModel(Protocol):
-    """What every tyre model provides (stateless; parameters come in a ParameterSet)."""
+    """What every tyre model provides (stateless; parameters come in a ParameterSet).
+
+    ``traits`` says what the model is (:class:`ModelTraits`); ``name``, ``title``,
+    ``spec`` and ``references`` equal those of its traits.
+    """
 
     name: str
     title: str
     spec: ParameterSpec
     references: tuple[str, ...]
     options: Mapping[str, ModelOption]
+    traits: ModelTraits
 
     def evaluate(
         self, inputs: TyreInputs, params: ParameterSet,

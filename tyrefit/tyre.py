@@ -121,10 +121,10 @@ def load(source: str | Path) -> Tyre:
 def default_params(model: TyreModel) -> ParameterSet:
     """The model's default parameter set (passenger car).
 
-    Models with a bundled default property file (``model.default_file``, a name under
-    ``data/tyres/``) load it; the others build their spec defaults.
+    Models with a bundled default property file (``model.traits.default_file``, a name
+    under ``data/tyres/``) load it; the others build their spec defaults.
     """
-    default_file = getattr(model, "default_file", None)
+    default_file = model.traits.default_file
     if default_file:
         from tyrefit.io.property_files import read_property_file
         from tyrefit.resources import tyres_dir

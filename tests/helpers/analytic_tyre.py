@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tyrefit import models
-from tyrefit.core import TyreInputs, TyreOutputs
+from tyrefit.core import ModelTraits, TyreInputs, TyreOutputs, range_parameters
 from tyrefit.params import Param, ParameterSet, ParameterSpec
 from tyrefit.tyre import Tyre
 
@@ -50,6 +50,12 @@ class AnalyticTyre:
     references: tuple[str, ...] = ()
     options: dict = field(default_factory=dict)
     uses_curvature: bool = True
+
+    @property
+    def traits(self) -> ModelTraits:
+        return ModelTraits(name=self.name, title=self.title, family="test", spec=self.spec,
+                           uses_curvature=self.uses_curvature,
+                           valid_ranges=range_parameters(self.spec))
 
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         return {"fz": params["FNOMIN"], "vx": params["LONGVL"], "p": params["INFLPRES"]}

@@ -69,7 +69,7 @@ def _honest(result, data) -> None:
         rows, _ = data.select(plan_stage.select, plan_stage.channels)
         inputs = {c: rows[c].to_numpy() for c in ("fz", "kappa", "alpha", "gamma", "vx", "p",
                                                   "omega") if c in rows}
-        if getattr(model, "free_rolling_reference", False):
+        if model.traits.free_rolling_reference:
             continue  # evaluated at the model's own free-rolling slip: see the fitter
         out = tyre.evaluate(**inputs)
         for m in stage.metrics:

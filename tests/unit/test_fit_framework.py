@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tyrefit.core import TyreOutputs
+from tyrefit.core import ModelTraits, TyreOutputs
 from tyrefit.errors import ConfigError, FitError
 from tyrefit.fit import FitPlan, Selector, Stage, fit
 from tyrefit.fit.data import FitData
@@ -32,6 +32,10 @@ class Toy:
     spec = SPEC
     references = ()
     options: ClassVar = {}
+
+    @property
+    def traits(self) -> ModelTraits:
+        return ModelTraits(name=self.name, title=self.title, family="toy", spec=self.spec)
 
     def neutral_inputs(self, params):
         return {"fz": 4000.0}

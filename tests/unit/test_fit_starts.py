@@ -14,10 +14,10 @@ from tyrefit.fit.data import FitData
 from tyrefit.fit.starts import (
     INCH,
     MIN_SLIP_RANGE,
-    RECIPES,
     geometry_from_metadata,
     geometry_from_size,
     prepare_start,
+    recipe_for,
     template_params,
 )
 
@@ -95,7 +95,7 @@ def test_template_ranges_keep_the_templates_slips_and_take_loads_from_the_data()
 @pytest.mark.parametrize("name", ["mf61", "gim", "fiala", "guo_xu"])
 def test_nominal_options_reach_every_models_own_parameters(name):
     model = tyrefit.load(name).model
-    recipe = RECIPES[name]
+    recipe = recipe_for(model)
     params, notes = prepare_start(model, _data(), None, nominal=NOMINAL)
     assert params[recipe.radius] == 0.26
     assert params["FNOMIN"] == 1100.0
@@ -118,7 +118,7 @@ def test_nominal_values_a_model_has_no_place_for_are_reported():
 def test_template_lengths_follow_the_free_radius(name, length):
     model = tyrefit.load(name).model
     template = template_params(model)
-    radius = RECIPES[name].radius
+    radius = recipe_for(model).radius
     params, notes = prepare_start(model, _data(), None, nominal=NOMINAL)
     assert params[length] == pytest.approx(template[length] * 0.26 / template[radius])
     assert params[length] < params[radius]

@@ -46,7 +46,7 @@ def test_small_slip_stiffness_equals_kya_and_kxk(tyre):
 
 
 def test_odd_symmetry_without_asymmetry_terms(tyre):
-    sym = tyre.with_params(**{name: 0.0 for name in tyre.model.asymmetry_parameters})
+    sym = tyre.with_params(**{name: 0.0 for name in tyre.model.traits.asymmetry})
     alpha = np.linspace(0.01, 0.3, 12)
     for kappa in (0.0, 0.1, -0.2):
         pos = sym.evaluate(alpha=alpha, kappa=kappa)

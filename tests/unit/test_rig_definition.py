@@ -10,7 +10,7 @@ import tyrefit
 from tests.helpers.analytic_tyre import registered
 from tyrefit.errors import ConfigError
 from tyrefit.rig import find_programme, find_rig, list_programmes, list_rigs, parse_rig
-from tyrefit.rig.surface import FRICTION_PARAMETERS, scale_friction
+from tyrefit.rig.surface import scale_friction
 
 
 def test_bundled_rigs():
@@ -108,10 +108,6 @@ def test_surface_friction_scale():
     assert scaled.params["LMUY"] == pytest.approx(0.8 * tyre.params["LMUY"])
     peak = abs(tyre.evaluate(fz=4000.0, alpha=0.2)["fy"][0])
     assert abs(scaled.evaluate(fz=4000.0, alpha=0.2)["fy"][0]) < 0.85 * peak
-    for name, params in FRICTION_PARAMETERS.items():
-        if name in tyrefit.models.available():
-            spec = tyrefit.models.get(name).spec
-            assert all(p in spec for p in params), name
     with registered() as test_tyre:
         assert scale_friction(test_tyre, 1.0) is test_tyre
         with pytest.raises(ConfigError, match="friction_scale"):

@@ -123,7 +123,7 @@ def fit_cmd(data, model_name, start_path, plan_path, stages, fmt, mapping, conve
     geometry = _geometry(tyre_size, WIDTH=width, RIM_RADIUS=rim_radius, RIM_WIDTH=rim_width)
     if aspect_ratio is not None:
         geometry["ASPECT_RATIO"] = aspect_ratio
-    ext = ".tir" if getattr(model, "file_format", "toml") == "tir" else ".toml"
+    ext = f".{model.traits.file_format}"
     output = output or f"{Path(data[0]).stem}_{model.name}{ext}"
     distinct_outputs(**{"-o": output, "--json": json_path, "--report": report_path})
     for path in (output, json_path, report_path):

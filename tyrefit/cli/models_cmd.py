@@ -22,9 +22,8 @@ def models(ctx: click.Context, as_json: bool) -> None:
     rows = []
     for name in registry.available():
         model = registry.get(name)
-        rows.append({"name": name, "title": getattr(model, "title", ""),
-                     "parameters": len(model.spec),
-                     "file_format": getattr(model, "file_format", "toml")})
+        rows.append({"name": name, "title": model.title, "parameters": len(model.spec),
+                     "file_format": model.traits.file_format})
     if as_json:
         click.echo(json.dumps(rows, indent=2))
         return
@@ -50,8 +49,8 @@ def show(name: str, group: str | None, as_json: bool) -> None:
     if as_json:
         click.echo(json.dumps({
             "name": model.name,
-            "title": getattr(model, "title", ""),
-            "variant": getattr(model, "variant", None),
+            "title": model.title,
+            "variant": model.traits.variant,
             "references": list(model.references),
             "options": {o.name: {"default": o.default, "choices": list(o.choices),
                                  "doc": o.doc} for o in model.options.values()},
@@ -60,10 +59,9 @@ def show(name: str, group: str | None, as_json: bool) -> None:
                             "section": p.section, "doc": p.doc} for p in params],
         }, indent=2))
         return
-    click.echo(f"{model.name}: {getattr(model, 'title', '')}")
-    variant = getattr(model, "variant", None)
-    if variant:
-        click.echo(f"variant: {variant}")
+    click.echo(f"{model.name}: {model.title}")
+    if model.traits.variant:
+        click.echo(f"variant: {model.traits.variant}")
     click.echo("axis system: ISO-W, SI units, radians")
     if model.options:
         click.echo("\noptions (evaluation switches):")

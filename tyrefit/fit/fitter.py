@@ -521,15 +521,16 @@ def _lm_parameters(model: TyreModel, stage: Stage, seeded: ParameterSet, free: l
 
 
 def for_model(model: TyreModel, plan: FitPlan) -> FitPlan:
-    """A family plan (``model = "mf"``) names parameters of every member; keep the ones
-    this member has. Names no member knows stay, so that typos are still caught."""
+    """A family plan (``model = "mf"``, a ``traits.family``) names parameters of every
+    member; keep the ones this member has. Names no member knows stay, so that typos
+    are still caught."""
 
     from tyrefit import models
 
     family = plan.model.lower()
     if not family or family == model.name or models.is_model_name(family):
         return plan
-    members = [models.get(n) for n in models.available() if n.startswith(family)]
+    members = [m for m in map(models.get, models.available()) if m.traits.family == family]
     known = set().union(*(set(m.spec) for m in members)) if members else set()
 
     def keep(name: str) -> bool:

@@ -2,14 +2,14 @@
 
 A stage names the data it uses (a :class:`Selector` over conditioned segments), the
 channels it fits, the parameters it frees, start values and bounds, per-channel scaling,
-the loss, and the method. Plans are TOML files; every model has a built-in default in
-``tyrefit/fit/plans/<model>.toml``. Quantities in plans may carry units (``"0.3 deg"``);
-they are parsed once into SI.
+the loss, and the method. Plans are TOML files; a fittable model names its built-in
+default in its traits (``traits.plan``, a file in ``tyrefit/fit/plans/``). Quantities
+in plans may carry units (``"0.3 deg"``); they are parsed once into SI.
 
 A plan file looks like::
 
     [plan]
-    model = "mf61"            # or a family: "mf" matches mf52/mf61/mf62
+    model = "mf61"            # or a family (traits.family): "mf" is mf52/mf61/mf62
 
     [[stage]]
     name = "fx0"
@@ -54,6 +54,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from tyrefit import models
 from tyrefit.errors import ConfigError, did_you_mean
 from tyrefit.units import parse_quantity
 
@@ -319,18 +320,16 @@ def _choice(where: str, key: str, value: str, choices: tuple[str, ...]) -> None:
                           hint=did_you_mean(value, choices))
 
 
-#: model name -> built-in plan file (families share one plan)
-_DEFAULT_PLANS = {"mf52": "mf.toml", "mf61": "mf.toml", "mf62": "mf.toml",
-                  "gim": "gim.toml", "guo_xu": "guo_xu.toml", "fiala": "fiala.toml"}
-
-
 def default_plan(model_name: str) -> FitPlan:
-    """The built-in plan for ``model_name`` (error if the model has none)."""
-    key = model_name.lower()
-    if key not in _DEFAULT_PLANS:
+    """The built-in plan of model ``model_name`` (``traits.plan``: a file name in
+    ``tyrefit/fit/plans/`` or an absolute path; error if the model has none)."""
+    name = models.get(model_name).traits.plan
+    if name is None:
+        fittable = [n for n in models.available() if models.get(n).traits.plan]
         raise ConfigError(f"model '{model_name}' has no built-in fit plan",
-                          hint="fittable models: " + ", ".join(sorted(_DEFAULT_PLANS))
+                          hint="fittable models: " + ", ".join(sorted(fittable))
                           + "; or pass --plan FILE")
-    text = resources.files("tyrefit.fit.plans").joinpath(_DEFAULT_PLANS[key]).read_text(
-        encoding="utf-8")
-    return plan_from_dict(tomllib.loads(text), source=f"built-in {_DEFAULT_PLANS[key]}")
+    if Path(name).is_absolute():
+        return load_plan(name)
+    text = resources.files("tyrefit.fit.plans").joinpath(name).read_text(encoding="utf-8")
+    return plan_from_dict(tomllib.loads(text), source=f"built-in {name}")

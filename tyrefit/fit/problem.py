@@ -70,10 +70,10 @@ def at_model_slip(model: TyreModel, params: ParameterSet, inputs: TyreInputs,
     """Inputs at the model's own slip for models without a longitudinal shift.
 
     Measured slip is zero at free rolling (zero drive torque: Fx·R_l = My, the lab's
-    calibration of R_e), where such a model (``free_rolling_reference``) has
+    calibration of R_e), where such a model (``traits.free_rolling_reference``) has
     kappa_free = (My/R_l − Fx)/Kxk < 0 at kappa = 0 (one Newton step); it is evaluated at
     (1 + kappa)(1 + kappa_free) − 1. Other models get ``inputs`` unchanged."""
-    if not getattr(model, "free_rolling_reference", False):
+    if not model.traits.free_rolling_reference:
         return inputs
     free = model.evaluate(inputs.replace(kappa=0.0), params, **options)
     kxk = np.where(free["kxk"] > 0, free["kxk"], np.inf)
@@ -152,7 +152,7 @@ class StageProblem:
         # one model call per Jacobian: steady stages of a model that evaluates several
         # parameter sets at the same points at once
         self.has_jacobian = (not stage.transient and hasattr(model, "evaluate_sets")
-                             and not getattr(model, "free_rolling_reference", False)
+                             and not model.traits.free_rolling_reference
                              and set(stage.vary) <= model.per_point_parameters())
 
     def _runs_holding(self, series: pd.DataFrame, rows: pd.DataFrame) -> pd.DataFrame:
@@ -196,7 +196,7 @@ class StageProblem:
         from tyrefit.models.transient import evaluate_transient
 
         run_inputs = dict(self.run_inputs)
-        if getattr(self.model, "free_rolling_reference", False):
+        if self.model.traits.free_rolling_reference:
             shifted = at_model_slip(
                 self.model, params, as_inputs(self.model.neutral_inputs(params), **run_inputs),
                 self.options)

@@ -11,8 +11,9 @@ margin and are never narrower than the start's (:func:`_ranges`). Without a star
 the model's template is scaled to the data: the parameters proportional to the cornering
 and slip stiffness and to the friction are multiplied by the ratio of the value the data
 show (slope at the origin, peak force / load at the nominal load) to the value the model
-gives at the same points. One small table per model family says which parameters those
-are (:data:`RECIPES`); no per-model code.
+gives at the same points. Each model's traits say which parameters those are
+(``traits.start``, the values of a :class:`StartRecipe`: :func:`recipe_for`); no
+per-model code.
 """
 
 from __future__ import annotations
@@ -20,14 +21,14 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from tyrefit.core import TyreModel, as_inputs
-from tyrefit.errors import FitError
+from tyrefit.errors import ConfigError, FitError, did_you_mean
 from tyrefit.fit.data import FitData, inputs_from
 from tyrefit.params import ParameterSet
 
@@ -73,29 +74,17 @@ class StartNote:
         return self.text
 
 
-_MF = StartRecipe(pressure=("NOMPRES", "INFLPRES"), speed="LONGVL", cornering=("PKY1",),
-                  longitudinal=("PKX1",), lateral_friction=("PDY1",),
-                  longitudinal_friction=("PDX1",), vertical_stiffness="VERTICAL_STIFFNESS",
-                  template="mf61_pacejka_book_205_60R15.tir", limit_ranges=True,
-                  geometry=("WIDTH", "ASPECT_RATIO", "RIM_RADIUS", "RIM_WIDTH", "MASS", "IXX",
-                            "IYY", "BELT_MASS", "BELT_IXX", "BELT_IYY"))
-_UA = StartRecipe(cornering=("CALPHA",), longitudinal=("CSLIP",),
-                  lateral_friction=("UMAX", "UMIN"), vertical_stiffness="VERTICAL_STIFFNESS")
-_BRUSH = StartRecipe(cornering=("CALPHA",), longitudinal=("CSLIP",),
-                     vertical_stiffness="VERTICAL_STIFFNESS")
+def recipe_for(model: TyreModel) -> StartRecipe:
+    """The start recipe the model's traits declare (``traits.start``; empty: the
+    defaults)."""
+    values = dict(model.traits.start)
+    known = {f.name for f in fields(StartRecipe)}
+    for key in values:
+        if key not in known:
+            raise ConfigError(f"model '{model.name}': unknown start-recipe item '{key}'",
+                              hint=did_you_mean(key, known) or "items: " + ", ".join(known))
+    return StartRecipe(**values)
 
-#: model name -> recipe
-RECIPES: dict[str, StartRecipe] = {
-    "mf52": _MF, "mf61": _MF, "mf62": _MF,
-    "gim": replace(_UA, geometry=("CARCASS_RADIUS",), radius_scaled=("CARCASS_RADIUS",)),
-    "fiala": replace(_UA, geometry=("WIDTH",)),
-    "brush": replace(_BRUSH, lateral_friction=("MU",)),
-    "sakai": replace(_BRUSH, lateral_friction=("MU_STATIC", "MU_DYNAMIC")),
-    "guo_xu": StartRecipe(radius="R0", speed="LONGVL", cornering=("CY",),
-                          longitudinal=("CX",), lateral_friction=("MU_M", "MU_S"),
-                          vertical_stiffness="CZ", required=("FNOMIN", "R0"),
-                          geometry=("B0",), radius_scaled=("RE",)),
-}
 
 #: slip windows for the small-slip slope and the pure-slip selections
 _SLOPE_ALPHA = math.radians(1.5)
@@ -117,8 +106,8 @@ def template_params(model: TyreModel) -> ParameterSet:
     """The parameter set a fit starts from when no start file is given."""
     from tyrefit.tyre import default_params
 
-    recipe = RECIPES.get(model.name)
-    if recipe is None or recipe.template is None:
+    recipe = recipe_for(model)
+    if recipe.template is None:
         return default_params(model)
     from tyrefit.io.property_files import read_property_file
     from tyrefit.resources import tyres_dir
@@ -150,7 +139,7 @@ def prepare_start(
     not a start file's. A radius the tyre size determines is the last resort for the free
     radius, after the options, the start file and the data.
     """
-    recipe = RECIPES.get(model.name, StartRecipe())
+    recipe = recipe_for(model)
     notes: list[StartNote] = []
     params = start if start is not None else template_params(model)
     if start is not None and set(model.spec) - set(start):

@@ -22,7 +22,7 @@ residual scale) at every fitted point: E = 1.05 everywhere weighs like a 5 % fit
 
 :func:`check_fitted` runs the model's own checks on a parameter set: for the Magic
 Formula :func:`tyrefit.io.tir.mf_lint.lint` (what ``tyrefit check`` runs on a ``.tir``);
-for other models their ``check`` method where they have one, and whether the model
+for other models their ``traits.checks`` where they have them, and whether the model
 evaluates the parameters at all (cross-parameter rules such as Gim's CARCASS_RADIUS <
 UNLOADED_RADIUS).
 """
@@ -291,17 +291,17 @@ def check_fitted(model: TyreModel, params: ParameterSet) -> list[Finding]:
     file (model checks only: no parse, unit or default notes), errors first.
 
     Magic Formula: :func:`tyrefit.io.tir.mf_lint.lint` (signs, ranges, C > 0, D > 0,
-    E <= 1 over the declared ranges, slip stiffnesses). Other models: their ``check``
-    method if they have one, and an error when the model refuses to evaluate the
-    parameters at its neutral inputs.
+    E <= 1 over the declared ranges, slip stiffnesses). Other models: their
+    ``traits.checks`` if they have them, and an error when the model refuses to evaluate
+    the parameters at its neutral inputs.
     """
     if mf_version(model) is not None:
         from tyrefit.io.tir import mf_lint as tir_mf_lint
 
         found = tir_mf_lint.lint(params, model.name)
     else:
-        check = getattr(model, "check", None)
-        found = list(check(params)) if callable(check) else []
+        check = model.traits.checks
+        found = list(check(params)) if check is not None else []
         try:
             model.evaluate(as_inputs(model.neutral_inputs(params)), params)
         except ParameterError as exc:

@@ -37,6 +37,7 @@ import numpy as np
 
 from tyrefit.core import (
     ModelOption,
+    ModelTraits,
     TyreInputs,
     TyreOutputs,
     resolve_options,
@@ -445,26 +446,44 @@ def fiala_friction(
     return u_max - (u_max - u_min) * np.minimum(1.0, norm2(kappa, tan_alpha))
 
 
+#: start recipe (:class:`tyrefit.fit.starts.StartRecipe` values) of the brush family
+_BRUSH_START = {"cornering": ("CALPHA",), "longitudinal": ("CSLIP",),
+                "vertical_stiffness": "VERTICAL_STIFFNESS"}
+
 BRUSH = BrushModel(
-    name="brush",
-    title="Brush (Fromm) model, rigid carcass, parabolic or uniform pressure",
-    spec=BRUSH_SPEC,
-    variant="tyrefit-brush-v1",
-    file_format="toml",
-    references=_BRUSH_REFERENCES,
+    ModelTraits(
+        name="brush",
+        title="Brush (Fromm) model, rigid carcass, parabolic or uniform pressure",
+        family="brush",
+        spec=BRUSH_SPEC,
+        references=_BRUSH_REFERENCES,
+        variant="tyrefit-brush-v1",
+        file_format="toml",
+        uses_curvature=True,
+        free_rolling_reference=True,
+        friction=("MU",),
+        start={**_BRUSH_START, "lateral_friction": ("MU",)},
+    ),
     options=option_dict(_PRESSURE, _DIRECTION_SLIP, _MZ_FX_TERM, CONTACT_LENGTH_OPTION),
 )
 
 SAKAI = BrushModel(
-    name="sakai",
-    title="Sakai brush model: static friction in adhesion, dynamic friction in sliding",
-    spec=SAKAI_SPEC,
-    variant="tyrefit-sakai-v1",
-    file_format="toml",
-    references=(
-        "Sakai (1990), analytical single-row brush solutions, as cited by H. B. Pacejka, "
-        "Tire and Vehicle Dynamics §3.3",
-        "tyrefit docs/models/brush_fiala.md §3 (reconstruction [R])",
+    ModelTraits(
+        name="sakai",
+        title="Sakai brush model: static friction in adhesion, dynamic friction in sliding",
+        family="brush",
+        spec=SAKAI_SPEC,
+        references=(
+            "Sakai (1990), analytical single-row brush solutions, as cited by H. B. Pacejka, "
+            "Tire and Vehicle Dynamics §3.3",
+            "tyrefit docs/models/brush_fiala.md §3 (reconstruction [R])",
+        ),
+        variant="tyrefit-sakai-v1",
+        file_format="toml",
+        uses_curvature=True,
+        free_rolling_reference=True,
+        friction=("MU_STATIC", "MU_DYNAMIC"),
+        start={**_BRUSH_START, "lateral_friction": ("MU_STATIC", "MU_DYNAMIC")},
     ),
     options=option_dict(_PRESSURE, _DIRECTION_SLIP, _MZ_FX_TERM, CONTACT_LENGTH_OPTION),
     friction=("MU_STATIC", "MU_DYNAMIC"),
@@ -472,18 +491,25 @@ SAKAI = BrushModel(
 
 
 FIALA = FialaModel(
-    name="fiala",
-    title="Fiala tyre, Adams/Chrono form (uniform-pressure Fx, parabolic Fy/Mz)",
-    spec=FIALA_SPEC,
-    variant="tyrefit-fiala-v1",
-    file_format="tir",
-    references=(
-        "E. Fiala, Seitenkräfte am rollenden Luftreifen, VDI-Z. 96 (1954)",
-        "Project Chrono, ChFialaTire.cpp (Adams transient Fiala port)",
-        "Altair MotionSolve, Fiala tire property file and force calculation",
-        "tyrefit docs/models/brush_fiala.md §2",
+    ModelTraits(
+        name="fiala",
+        title="Fiala tyre, Adams/Chrono form (uniform-pressure Fx, parabolic Fy/Mz)",
+        family="brush",
+        spec=FIALA_SPEC,
+        references=(
+            "E. Fiala, Seitenkräfte am rollenden Luftreifen, VDI-Z. 96 (1954)",
+            "Project Chrono, ChFialaTire.cpp (Adams transient Fiala port)",
+            "Altair MotionSolve, Fiala tire property file and force calculation",
+            "tyrefit docs/models/brush_fiala.md §2",
+        ),
+        variant="tyrefit-fiala-v1",
+        file_format="tir",
+        tir_formats=("FIALA",),
+        uses_curvature=True,
+        free_rolling_reference=True,
+        friction=("UMAX", "UMIN"),
+        start={**_BRUSH_START, "lateral_friction": ("UMAX", "UMIN"), "geometry": ("WIDTH",)},
+        plan="fiala.toml",
     ),
     options=option_dict(_MZ_LENGTH, CONTACT_LENGTH_OPTION),
-    tir_format="FIALA",
-    tir_formats=("FIALA",),
 )

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tyrefit.core import ModelOption
+from tyrefit.core import ModelOption, ModelTraits
 from tyrefit.errors import InputError
 from tyrefit.params import ParameterSet, ParameterSpec
 
@@ -190,26 +190,47 @@ def to_iso(
 class PhysicalModel:
     """Protocol attributes shared by the physical models (Gim, brush, Fiala, Sakai).
 
-    Subclasses implement ``evaluate`` (and may add fields after these);
-    ``neutral_inputs`` gives the nominal load ``FNOMIN`` and :data:`NOMINAL_SPEED` for
-    omitted inputs.
+    ``traits`` says what the model is; ``name``, ``title``, ``spec``, ``references`` and
+    ``variant`` are read from it. Subclasses implement ``evaluate`` (and may add fields
+    after these); ``neutral_inputs`` gives the nominal load ``FNOMIN`` and
+    :data:`NOMINAL_SPEED` for omitted inputs.
     """
 
-    name: str
-    title: str
-    spec: ParameterSpec
-    variant: str
-    file_format: str
-    references: tuple[str, ...] = ()
+    traits: ModelTraits
     options: Mapping[str, ModelOption] = field(default_factory=dict)
-    #: ``.tir`` models: the PROPERTY_FILE_FORMAT written, and the spellings accepted
-    tir_format: str | None = None
-    tir_formats: tuple[str, ...] = ()
-    #: the contact length follows the surface curvature input (drum rigs)
-    uses_curvature: bool = True
-    #: the model has no longitudinal shift: measured slip (zero at free rolling, zero
-    #: drive torque) is offset from its kappa by the rolling resistance (see the fitter)
-    free_rolling_reference: bool = True
+
+    @property
+    def name(self) -> str:
+        return self.traits.name
+
+    @property
+    def title(self) -> str:
+        return self.traits.title
+
+    @property
+    def spec(self) -> ParameterSpec:
+        return self.traits.spec
+
+    @property
+    def references(self) -> tuple[str, ...]:
+        return self.traits.references
+
+    @property
+    def variant(self) -> str | None:
+        return self.traits.variant
+
+    # read by tyrefit.io (property files, .tir dialects) until it reads the traits
+    @property
+    def file_format(self) -> str:
+        return self.traits.file_format
+
+    @property
+    def tir_format(self) -> str | None:
+        return self.traits.tir_format
+
+    @property
+    def tir_formats(self) -> tuple[str, ...]:
+        return self.traits.tir_formats
 
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         """Values for omitted inputs: ``fz = FNOMIN``, ``vx`` = 16.7 m/s, others 0."""

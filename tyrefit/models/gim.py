@@ -46,6 +46,7 @@ import numpy as np
 
 from tyrefit.core import (
     ModelOption,
+    ModelTraits,
     TyreInputs,
     TyreOutputs,
     resolve_options,
@@ -212,19 +213,30 @@ class GimModel(PhysicalModel):
 
 
 GIM = GimModel(
-    name="gim",
-    title="Gim / University of Arizona analytical tyre model",
-    spec=GIM_SPEC,
-    variant=VARIANT,
-    file_format="tir",
-    references=(
-        "G. Gim, Vehicle dynamic simulation with a comprehensive model for pneumatic "
-        "tires, PhD thesis, University of Arizona (1988)",
-        "G. Gim, P. E. Nikravesh, An analytical model of pneumatic tyres for vehicle "
-        "dynamic simulations, Int. J. Vehicle Design 11(6) 589-618; 12(1) 19-39; 12 "
-        "217-228 (1990-91)",
-        "MSC Adams, Using the UA-Tire model; RecurDyn help, UA tire (41.2)",
-        "tyrefit docs/models/gim.md (variant tyrefit-gim-v1: camber [R])",
+    ModelTraits(
+        name="gim",
+        title="Gim / University of Arizona analytical tyre model",
+        family="analytical",
+        spec=GIM_SPEC,
+        references=(
+            "G. Gim, Vehicle dynamic simulation with a comprehensive model for pneumatic "
+            "tires, PhD thesis, University of Arizona (1988)",
+            "G. Gim, P. E. Nikravesh, An analytical model of pneumatic tyres for vehicle "
+            "dynamic simulations, Int. J. Vehicle Design 11(6) 589-618; 12(1) 19-39; 12 "
+            "217-228 (1990-91)",
+            "MSC Adams, Using the UA-Tire model; RecurDyn help, UA tire (41.2)",
+            "tyrefit docs/models/gim.md (variant tyrefit-gim-v1: camber [R])",
+        ),
+        variant=VARIANT,
+        file_format="tir",
+        tir_formats=("UATIRE", "UA_TIRE", "UA-TIRE", "UA"),
+        uses_curvature=True,
+        free_rolling_reference=True,
+        friction=("UMAX", "UMIN"),
+        start={"cornering": ("CALPHA",), "longitudinal": ("CSLIP",),
+               "lateral_friction": ("UMAX", "UMIN"), "vertical_stiffness": "VERTICAL_STIFFNESS",
+               "geometry": ("CARCASS_RADIUS",), "radius_scaled": ("CARCASS_RADIUS",)},
+        plan="gim.toml",
     ),
     options=option_dict(
         ModelOption("camber_mode", "stiffness", ("stiffness", "geometric"),
@@ -239,6 +251,4 @@ GIM = GimModel(
                     "of Fx acting at the torus contact point P) or about P; Mx = y_P Fz "
                     "in both (gim.md §12)"),
     ),
-    tir_format="UATIRE",
-    tir_formats=("UATIRE", "UA_TIRE", "UA-TIRE", "UA"),
 )

@@ -63,6 +63,7 @@ import numpy as np
 
 from tyrefit.core import (
     ModelOption,
+    ModelTraits,
     TyreInputs,
     TyreOutputs,
     resolve_options,
@@ -282,20 +283,36 @@ def _rows_needed(inputs: TyreInputs, params: ParameterSet, opts: Mapping[str, An
     return int(opts["width_rows"])
 
 
+TRAITS = ModelTraits(
+    name="guo_xu",
+    title="Guo-Xu analytical combined-slip model with flexible carcass and camber",
+    family="analytical",
+    spec=SPEC,
+    references=REFERENCES,
+    variant=VARIANT,
+    file_format="toml",
+    uses_curvature=True,
+    free_rolling_reference=True,
+    friction=("MU_M", "MU_S"),
+    start={"radius": "R0", "speed": "LONGVL", "cornering": ("CY",), "longitudinal": ("CX",),
+           "lateral_friction": ("MU_M", "MU_S"), "vertical_stiffness": "CZ",
+           "required": ("FNOMIN", "R0"), "geometry": ("B0",), "radius_scaled": ("RE",)},
+    plan="guo_xu.toml",
+)
+
+
 class GuoXuModel:
     """The Guo–Xu model object (protocol :class:`tyrefit.core.TyreModel`)."""
 
-    name = "guo_xu"
-    title = "Guo-Xu analytical combined-slip model with flexible carcass and camber"
-    variant = VARIANT
-    spec = SPEC
-    references = REFERENCES
+    traits = TRAITS
+    name = TRAITS.name
+    title = TRAITS.title
+    variant = TRAITS.variant
+    spec = TRAITS.spec
+    references = TRAITS.references
     options = OPTIONS
-    file_format = "toml"
-    #: the contact length follows the surface curvature input (drum rigs)
-    uses_curvature = True
-    #: no longitudinal shift: measured slip is zero at free rolling (see the fitter)
-    free_rolling_reference = True
+    #: read by tyrefit.io (property files) until it reads the traits
+    file_format = TRAITS.file_format
 
     def default_params(self) -> ParameterSet:
         """Passenger-car defaults (guo_xu.md §5, §11)."""

@@ -591,8 +591,7 @@ def _summary(doc, data: FitData, model, params, report: FitReport, compare) -> l
     status = ("no fit result" if doc is None else
               ("success" if doc.get("success") else "FAILED: a stage did not converge"))
     names = [Path(str(s.get("path"))).name for s in data.sources if s.get("path")]
-    return [("model", f"{model.name} ({model.title})" if getattr(model, "title", "")
-             else model.name),
+    return [("model", f"{model.name} ({model.title})" if model.title else model.name),
             ("parameters from", str(params.meta.get("source", "the fit"))),
             ("fit", status),
             ("data", f"{', '.join(names) or 'in memory'}: {len(data.frame)} conditioned "

@@ -11,7 +11,7 @@ equal deflection the contact half-length changes by::
 
 How the rig uses it — exactly this, for every model:
 
-1. **Models with a contact length** (``model.uses_curvature`` true: Gim, brush, Fiala,
+1. **Models with a contact length** (``model.traits.uses_curvature``: Gim, brush, Fiala,
    Sakai, Guo–Xu) receive the
    curvature as their ``curvature`` input and compute their own contact geometry from ρ.
    The rig does not touch their parameters.
@@ -57,6 +57,7 @@ from typing import Any
 
 import numpy as np
 
+from tyrefit.core import TyreModel
 from tyrefit.errors import ConfigError
 from tyrefit.rig.surface import SurfaceContact
 from tyrefit.tyre import Tyre
@@ -124,9 +125,9 @@ def free_radius(tyre: Tyre) -> float:
     return float(tyre.evaluate(fz=fz_small)["rl"][0])
 
 
-def uses_curvature(model) -> bool:
+def uses_curvature(model: TyreModel) -> bool:
     """Whether ``model`` computes its contact from the surface curvature itself."""
-    return bool(getattr(model, "uses_curvature", False))
+    return model.traits.uses_curvature
 
 
 def correct_for_drum(tyre: Tyre, r0: float, curvature: float) -> tuple[Tyre, list[str]]:
@@ -143,7 +144,7 @@ def correct_for_drum(tyre: Tyre, r0: float, curvature: float) -> tuple[Tyre, lis
             f"model '{tyre.model.name}' neither uses the surface curvature nor has the "
             "Magic Formula scaling factors of the drum correction "
             f"({', '.join(n for n, _ in MF_CONTACT_SCALING)})",
-            hint="run it on the flat track, or give the model a 'uses_curvature' attribute "
+            hint="run it on the flat track, or declare uses_curvature in the model's traits "
             "if it computes its contact from the curvature input")
     r = contact_length_ratio(r0, curvature)
     changes = {n: tyre.params[n] * r**e for n, e in present}

@@ -4,7 +4,7 @@
   :class:`~tyrefit.errors.ConfigError` naming the run and step.
 * The tyre's valid range is where its parameters were fitted (``.tir`` validity
   sections: ``FZMIN/FZMAX``, ``KPUMIN/KPUMAX``, ``ALPMIN/ALPMAX``, ``CAMMIN/CAMMAX``,
-  ``PRESMIN/PRESMAX``; a model may instead provide ``valid_ranges(params)``). A
+  ``PRESMIN/PRESMAX``; the model's ``traits.valid_ranges`` name the ones it has). A
   programme beyond it gives a note naming the range; with ``clip=True`` the set points
   are clipped to it instead.
 """
@@ -16,28 +16,20 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from tyrefit.core import RANGE_PARAMETERS
 from tyrefit.errors import ConfigError
 from tyrefit.rig.schedule import Schedule
 from tyrefit.tyre import Tyre
-
-#: set-point channel → the property-file names of its valid range
-RANGE_PARAMETERS: dict[str, tuple[str, str]] = {
-    "fz": ("FZMIN", "FZMAX"), "kappa": ("KPUMIN", "KPUMAX"),
-    "alpha": ("ALPMIN", "ALPMAX"), "gamma": ("CAMMIN", "CAMMAX"),
-    "p": ("PRESMIN", "PRESMAX"),
-}
 
 _DISPLAY = {"fz": ("N", 1.0), "kappa": ("", 1.0), "alpha": ("deg", math.pi / 180),
             "gamma": ("deg", math.pi / 180), "p": ("kPa", 1e3), "vs": ("km/h", 1 / 3.6)}
 
 
 def valid_ranges(tyre: Tyre) -> dict[str, tuple[float, float]]:
-    """The tyre's valid range per set-point channel (SI), where it declares one."""
-    own = getattr(tyre.model, "valid_ranges", None)
-    if callable(own):
-        return dict(own(tyre.params))
+    """The tyre's valid range per set-point channel (SI), where its model declares one
+    (``traits.valid_ranges``) and its parameters give a low below the high."""
     out = {}
-    for ch, (lo, hi) in RANGE_PARAMETERS.items():
+    for ch, (lo, hi) in tyre.model.traits.valid_ranges.items():
         low, high = tyre.params.get(lo), tyre.params.get(hi)
         if low is not None and high is not None and low < high:
             out[ch] = (float(low), float(high))

@@ -27,7 +27,7 @@ friction):
 * ``grip`` — friction scales with tread temperature as
   ``1 - grip_loss·((T - grip_temperature)/50 K)^2`` (``grip_loss`` 5 %,
   ``grip_temperature`` 85 °C), applied to the model's friction parameters
-  (:data:`tyrefit.rig.surface.FRICTION_PARAMETERS`) per sample, in steps of 0.1 %;
+  (the model's ``traits.friction``) per sample, in steps of 0.1 %;
 * ``cold_sweep`` — the first measurement condition (the block of the first slip-angle or
   slip-ratio sweep outside the conditioning runs) starts after an unrecorded pause with
   the tread at ``cold_temperature`` (35 °C): its sweeps are run on a cold tyre;

@@ -81,7 +81,7 @@ from tyrefit.rig.realism import (
     plan,
 )
 from tyrefit.rig.schedule import Schedule, build_schedule, nominal_values
-from tyrefit.rig.surface import FRICTION_PARAMETERS, SurfaceContact, scale_friction
+from tyrefit.rig.surface import SurfaceContact, friction_models, scale_friction
 from tyrefit.rig.transfer import reported_loads
 from tyrefit.tyre import Tyre
 
@@ -257,12 +257,12 @@ def _lab_plan(evaluate: _Evaluator, contact: SurfaceContact, schedule: Schedule,
     points (at the loads the rig reaches, zero slip where the wheel runs free)."""
     realism = settings.realism
     model = contact.tyre.model.name
-    if realism.heats and realism.grip and model not in FRICTION_PARAMETERS:
+    if realism.heats and realism.grip and not contact.tyre.model.traits.friction:
         raise ConfigError(
             f"measurement.realism.grip: tyrefit does not know which parameters of model "
             f"'{model}' hold its friction",
             hint="--set measurement.realism.grip=false (models with a friction entry: "
-            + ", ".join(FRICTION_PARAMETERS) + ")")
+            + ", ".join(friction_models()) + ")")
     ch = schedule.channels
 
     def heating(fz: np.ndarray) -> np.ndarray:

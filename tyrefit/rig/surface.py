@@ -2,22 +2,14 @@
 
 A rig surface (abrasive paper on a belt, a steel or textured drum) grips differently
 from the road the tyre was characterised on; ``[surface] friction_scale`` in a rig file
-says by how much. Every model expresses friction through different parameters, so the
-scale is applied through this table (rigs.md §3.2: keep μ scale factors per surface):
+says by how much (rigs.md §3.2: keep μ scale factors per surface). Every model names the
+parameters that hold its friction in ``traits.friction`` (the Magic Formula ``LMUX``,
+``LMUY``; Gim and Fiala ``UMAX``, ``UMIN``; brush ``MU``; Sakai ``MU_STATIC``,
+``MU_DYNAMIC``; Guo–Xu ``MU_M``, ``MU_S``); the scale multiplies them.
 
-==========================  =============================  ================================
-model                       parameters multiplied          meaning
-==========================  =============================  ================================
-``mf52``, ``mf61``, ``mf62``  ``LMUX``, ``LMUY``               MF peak-friction scaling factors
-``gim``                     ``UMAX``, ``UMIN``               friction at zero / full slip
-``fiala``                   ``UMAX``, ``UMIN``               friction at zero / full slip
-``brush``                   ``MU``                           brush friction coefficient
-``sakai``                   ``MU_STATIC``, ``MU_DYNAMIC``    static / dynamic friction
-``guo_xu``                  ``MU_M``, ``MU_S``               friction law: peak / high-speed
-==========================  =============================  ================================
-
-A scale of 1 changes nothing and works with any model; any other scale needs an entry
-here (a model without one is an error rather than silently unscaled).
+A scale of 1 changes nothing and works with any model; any other scale needs the model to
+name its friction parameters (a model without them is an error rather than silently
+unscaled).
 """
 
 from __future__ import annotations
@@ -27,33 +19,28 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tyrefit import models
 from tyrefit.errors import ConfigError
 from tyrefit.tyre import Tyre
 
-#: model name → the friction parameters a surface friction scale multiplies
-FRICTION_PARAMETERS: dict[str, tuple[str, ...]] = {
-    "mf52": ("LMUX", "LMUY"),
-    "mf61": ("LMUX", "LMUY"),
-    "mf62": ("LMUX", "LMUY"),
-    "gim": ("UMAX", "UMIN"),
-    "fiala": ("UMAX", "UMIN"),
-    "brush": ("MU",),
-    "sakai": ("MU_STATIC", "MU_DYNAMIC"),
-    "guo_xu": ("MU_M", "MU_S"),
-}
+
+def friction_models() -> list[str]:
+    """The registered models that name their friction parameters (for error hints)."""
+    return [name for name in models.available() if models.get(name).traits.friction]
 
 
 def scale_friction(tyre: Tyre, scale: float) -> Tyre:
-    """``tyre`` with its friction parameters multiplied by ``scale`` [-] (see the table)."""
+    """``tyre`` with its friction parameters (``traits.friction``) multiplied by
+    ``scale`` [-]."""
     if scale == 1.0:
         return tyre
-    names = FRICTION_PARAMETERS.get(tyre.model.name)
-    if names is None:
+    names = tyre.model.traits.friction
+    if not names:
         raise ConfigError(
             f"the rig surface has friction_scale = {scale:g}, but tyrefit does not know "
             f"which parameters of model '{tyre.model.name}' hold its friction",
             hint="set [surface] friction_scale = 1 for this model (models with a friction "
-            "entry: " + ", ".join(FRICTION_PARAMETERS) + ")")
+            "entry: " + ", ".join(friction_models()) + ")")
     return tyre.with_params(**{n: tyre.params[n] * scale for n in names})
 
 

@@ -10,7 +10,8 @@ gives the pure-slip B, C, D, E, shifts and stiffnesses at given loads.
 
 from tyrefit.models.mf.checks import check_coefficients
 from tyrefit.models.mf.core import OUTPUTS, evaluate_arrays
-from tyrefit.models.mf.model import MF52, MF61, MF62, MagicFormula, coefficients
+from tyrefit.models.mf.model import MagicFormula, coefficients
+from tyrefit.models.mf.models import MF52, MF61, MF62
 from tyrefit.models.mf.parameters import SPEC_52, SPEC_61, SPEC_62, SPECS, make_spec
 
 __all__ = ["MF52", "MF61", "MF62", "OUTPUTS", "SPECS", "SPEC_52", "SPEC_61", "SPEC_62",

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from tyrefit.core import ModelOption, TyreInputs, TyreOutputs, resolve_options
+from tyrefit.core import ModelOption, ModelTraits, TyreInputs, TyreOutputs, resolve_options
 from tyrefit.errors import InputError, did_you_mean
 from tyrefit.models.mf.conditions import (
     CLIPPED_INPUTS,
@@ -32,7 +32,6 @@ from tyrefit.models.mf.forces import (
     lateral_pure,
     longitudinal_pure,
 )
-from tyrefit.models.mf.parameters import SPECS
 from tyrefit.params import ParameterSet, ParameterSpec
 
 _FLAGS = ("low_speed", "omega_converged", "rl_converged")
@@ -227,28 +226,45 @@ def _per_point(model: MagicFormula) -> frozenset[str]:
     return frozenset(model.spec) - SCALAR_ONLY - _SCALAR_ONLY_BY_VERSION[model.version]
 
 
+def asymmetry_parameters(version: str) -> tuple[str, ...]:
+    """Coefficients of Magic Formula ``version`` that break the odd symmetry of
+    Fy(alpha) and Fx(kappa) at zero camber: the shifts, the sign-dependent curvatures and
+    the combined-slip shifts (zeroing them makes Fy odd in alpha and Fx odd in kappa)."""
+    camber_shift = ("PHY3",) if version == "52" else ()
+    return ("PHY1", "PHY2", "PVY1", "PVY2", "PEY3", "RHY1", "RHY2", "RBY3", "RVY1", "RVY2",
+            "RVY3", *camber_shift, "PHX1", "PHX2", "PVX1", "PVX2", "PEX4", "RHX1")
+
+
 @dataclass(frozen=True, eq=False)
 class MagicFormula:
-    """A steady-state Magic Formula model (version ``"52"``, ``"61"`` or ``"62"``)."""
+    """A steady-state Magic Formula model (version ``"52"``, ``"61"`` or ``"62"``);
+    ``name``, ``title``, ``spec`` and ``references`` are those of its ``traits``."""
 
-    name: str
-    title: str
+    traits: ModelTraits = field(repr=False)
     version: str
-    default_file: str
-    spec: ParameterSpec = field(repr=False)
-    references: tuple[str, ...] = field(default=REFERENCES, repr=False)
     options: dict[str, ModelOption] = field(default_factory=lambda: dict(_OPTIONS),
                                             repr=False)
-    file_format: str = "tir"
 
     @property
-    def asymmetry_parameters(self) -> tuple[str, ...]:
-        """Coefficients that break the odd symmetry of Fy(alpha) and Fx(kappa) at zero
-        camber: the shifts, the sign-dependent curvatures and the combined-slip shifts
-        (zeroing them makes Fy odd in alpha and Fx odd in kappa)."""
-        camber_shift = ("PHY3",) if self.version == "52" else ()
-        return ("PHY1", "PHY2", "PVY1", "PVY2", "PEY3", "RHY1", "RHY2", "RBY3", "RVY1", "RVY2",
-                "RVY3", *camber_shift, "PHX1", "PHX2", "PVX1", "PVX2", "PEX4", "RHX1")
+    def name(self) -> str:
+        return self.traits.name
+
+    @property
+    def title(self) -> str:
+        return self.traits.title
+
+    @property
+    def spec(self) -> ParameterSpec:
+        return self.traits.spec
+
+    @property
+    def references(self) -> tuple[str, ...]:
+        return self.traits.references
+
+    # read by tyrefit.io (property files, .tir dialects) until it reads the traits
+    @property
+    def file_format(self) -> str:
+        return self.traits.file_format
 
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         """Values of omitted inputs: the nominal load, speed and inflation pressure."""
@@ -435,11 +451,3 @@ class MagicFormula:
         }  # (factors that are the same at every point may be floats)
         return {name: np.broadcast_to(value, fz_a.shape).astype(float, copy=True)
                 for name, value in values.items()}
-
-
-MF52 = MagicFormula("mf52", "Magic Formula 5.2 (MF-Tyre 5.2 / PAC2002 files)", "52",
-                    "mf52_235_85R16.tir", SPECS["52"])
-MF61 = MagicFormula("mf61", "Magic Formula 6.1 (with inflation pressure)", "61",
-                    "mf61_255_55R20.tir", SPECS["61"])
-MF62 = MagicFormula("mf62", "Magic Formula 6.2 (MF-Tyre/MF-Swift 6.2)", "62",
-                    "mf62_255_55R20.tir", SPECS["62"])
