@@ -211,8 +211,8 @@ def test_zero_load_and_bad_parameters(brush_p):
 def test_registry_and_attributes():
     assert models.get("brush") is BRUSH and models.get("sakai") is SAKAI
     assert models.get("fiala") is FIALA
-    assert FIALA.tir_format == "FIALA" and FIALA.file_format == "tir"
-    assert BRUSH.file_format == "toml" and SAKAI.file_format == "toml"
+    assert FIALA.traits.tir_format == "FIALA" and FIALA.traits.file_format == "tir"
+    assert BRUSH.traits.file_format == "toml" and SAKAI.traits.file_format == "toml"
     assert FIALA.spec["REL_LEN_LAT"].name == "RELAX_LENGTH_Y"
     assert {m.variant for m in (BRUSH, FIALA, SAKAI)} == {
         "tyrefit-brush-v1", "tyrefit-fiala-v1", "tyrefit-sakai-v1"}

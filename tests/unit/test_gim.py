@@ -277,7 +277,7 @@ def test_registry_and_protocol():
     assert model is GIM
     assert isinstance(model, TyreModel)
     assert model.variant == "tyrefit-gim-v1"
-    assert model.file_format == "tir" and model.tir_format == "UATIRE"
+    assert model.traits.file_format == "tir" and model.traits.tir_format == "UATIRE"
     assert model.spec["R2"].name == "CARCASS_RADIUS"
     assert len(model.spec.groups["stiffness"]) == 3
     assert model.default_params()["CALPHA"] == 6.0e4

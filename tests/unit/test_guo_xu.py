@@ -517,7 +517,7 @@ def test_bad_inputs_and_options():
 def test_registry_protocol_and_bundled_defaults(bundled_tyres):
     assert tyrefit.models.get("guo_xu") is MODEL
     assert isinstance(MODEL, tyrefit.core.TyreModel)
-    assert MODEL.variant == "tyrefit-gx-v2" and MODEL.file_format == "toml"
+    assert MODEL.variant == "tyrefit-gx-v2" and MODEL.traits.file_format == "toml"
     assert set(MODEL.spec.groups) >= {"geometry", "pressure", "tread", "carcass", "friction",
                                       "camber", "rolling"}
     model, params = read_property_file(bundled_tyres / "guo_xu_passenger.toml")

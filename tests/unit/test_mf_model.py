@@ -37,7 +37,7 @@ def test_models_in_registry_satisfy_protocol():
         assert models.get(name) is model
         assert isinstance(model, TyreModel)
         assert model.name == name and model.version == version
-        assert model.file_format == "tir" and model.references
+        assert model.traits.file_format == "tir" and model.references
         assert set(model.options) == {"turn_slip", "alpha_star", "limits"}
         assert model.options["limits"].default is True
         assert model.options["turn_slip"].default is False

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from tyrefit import models
+from tyrefit.core import ModelTraits
 from tyrefit.errors import PropertyFileError
 from tyrefit.io.tir.document import parse_tir, parse_tir_text
 from tyrefit.io.tir.tir import load_tir, read_tir
@@ -329,9 +330,11 @@ def test_generic_model_selected_by_its_tir_format(tmp_path: Path) -> None:
         ("CALPHA", 60000.0, "N/rad", None, "cornering stiffness"))).params())
 
     class Tiny:
-        name, title, file_format = "tiny_tir", "tiny test model", "tir"
-        tir_format, tir_formats = "TINY_TIRE", ("TINY", "Tiny-v2")
+        name, title = "tiny_tir", "tiny test model"
         references, options = (), {}
+        traits = ModelTraits(name="tiny_tir", title="tiny test model", family="tiny",
+                             spec=spec, file_format="tir",
+                             tir_formats=("TINY_TIRE", "TINY", "Tiny-v2"))
 
     Tiny.spec = spec
     models.register(Tiny())

@@ -37,7 +37,7 @@ def write_property_file(
     **kwargs: Any,
 ) -> Path:
     """Write ``params`` of ``model`` in the model's own file format (atomic)."""
-    fmt = getattr(model, "file_format", "toml")
+    fmt = model.traits.file_format
     if fmt == "tir":
         from tyrefit.io.tir.tir import write_tir
 

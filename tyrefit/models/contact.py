@@ -219,19 +219,6 @@ class PhysicalModel:
     def variant(self) -> str | None:
         return self.traits.variant
 
-    # read by tyrefit.io (property files, .tir dialects) until it reads the traits
-    @property
-    def file_format(self) -> str:
-        return self.traits.file_format
-
-    @property
-    def tir_format(self) -> str | None:
-        return self.traits.tir_format
-
-    @property
-    def tir_formats(self) -> tuple[str, ...]:
-        return self.traits.tir_formats
-
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         """Values for omitted inputs: ``fz = FNOMIN``, ``vx`` = 16.7 m/s, others 0."""
         return {"fz": params["FNOMIN"], "vx": NOMINAL_SPEED}

@@ -311,8 +311,6 @@ class GuoXuModel:
     spec = TRAITS.spec
     references = TRAITS.references
     options = OPTIONS
-    #: read by tyrefit.io (property files) until it reads the traits
-    file_format = TRAITS.file_format
 
     def default_params(self) -> ParameterSet:
         """Passenger-car defaults (guo_xu.md §5, §11)."""

@@ -82,18 +82,14 @@ def tir_models() -> tuple[dict[str, TyreModel], list[str]]:
         except (ImportError, AttributeError):
             broken.append(name)
             continue
-        if getattr(model, "file_format", None) == "tir":
+        if model.traits.file_format == "tir":
             out[name] = model
     return out, broken
 
 
 def model_formats(model: TyreModel) -> tuple[str, ...]:
     """The ``PROPERTY_FILE_FORMAT`` strings a model accepts (first: the one it writes)."""
-    formats = list(getattr(model, "tir_formats", ()) or ())
-    primary = getattr(model, "tir_format", None)
-    if primary:
-        formats.insert(0, primary)
-    return tuple(dict.fromkeys(f for f in formats if f))
+    return tuple(dict.fromkeys(f for f in model.traits.tir_formats if f))
 
 
 def generic_dialect(model: TyreModel, spelling: str | None = None) -> TirDialect:
@@ -101,7 +97,7 @@ def generic_dialect(model: TyreModel, spelling: str | None = None) -> TirDialect
     formats = model_formats(model)
     return TirDialect(
         name=(spelling or formats[0]).upper(), model=model.name,
-        title=getattr(model, "title", model.name),
+        title=model.traits.title or model.name,
         settings={"PROPERTY_FILE_FORMAT": formats[0]},
         required=tuple(n for n, p in model.spec.items() if p.required),
     )

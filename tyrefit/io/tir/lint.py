@@ -79,8 +79,8 @@ def lint_property_file(path: str | Path) -> LintReport:
     report.defaulted = [n for n in params.spec if n in params.defaulted]
     findings = [Finding("info", f"{len(report.defaulted)} parameters not in the file take "
                         "the model's defaults")] if report.defaulted else []
-    if callable(getattr(model, "check", None)):
-        findings += list(model.check(params))
+    if model.traits.checks is not None:
+        findings += list(model.traits.checks(params))
     order = {s: i for i, s in enumerate(SEVERITIES)}
     report.findings = sorted(findings, key=lambda f: order[f.severity])
     return report
@@ -209,8 +209,8 @@ def _model_checks(reading: TirReading, already: set[str | None]) -> list[Finding
     model = reading.model
     if tir_mf.is_mf_model(model.name):
         found = tir_mf_lint.lint(reading.params, model.name)
-    elif callable(getattr(model, "check", None)):
-        found = list(model.check(reading.params))
+    elif model.traits.checks is not None:
+        found = list(model.traits.checks(reading.params))
     else:
         found = []
     return [f for f in found if not (f.severity == "error" and f.parameter in already)]

@@ -337,7 +337,7 @@ def _skeleton(target: TirDialect, model: TyreModel) -> TirDocument:
         section = (target.write_sections.get(name) or p.section or "MODEL").strip("[]").upper()
         if section not in sections:
             sections.append(section)
-    title = getattr(model, "title", model.name)
+    title = model.traits.title or model.name
     lines = [
         "[MDI_HEADER]",
         "FILE_TYPE                = 'tir'",
@@ -566,6 +566,8 @@ def select_dialect(doc: TirDocument) -> Selection:
     known: dict[str, TyreModel] = {}
     loaded, broken = tir_models()
     for model in loaded.values():
+        if model.traits.family == "mf":
+            continue  # the Magic Formula table above decided already
         for spelling in model_formats(model):
             known.setdefault(spelling.upper(), model)
     if fmt is not None and fmt.upper() in known:

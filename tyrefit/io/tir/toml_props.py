@@ -84,13 +84,13 @@ def write_toml(
     """Write ``params`` as a TOML property file (atomic; lossless for float values)."""
     model = models.get(model_name)
     lines = [
-        f"# tyrefit property file for model {model.name}: {getattr(model, 'title', '')}",
+        f"# tyrefit property file for model {model.name}: {model.traits.title}",
         "# ISO-W axes, SI units, angles in radians",
         "",
         "[model]",
         f'name = "{model.name}"',
     ]
-    variant = getattr(model, "variant", None)
+    variant = model.traits.variant
     if variant:
         lines.append(f'variant = "{variant}"')
     by_section: dict[str, list[str]] = {}

@@ -261,11 +261,6 @@ class MagicFormula:
     def references(self) -> tuple[str, ...]:
         return self.traits.references
 
-    # read by tyrefit.io (property files, .tir dialects) until it reads the traits
-    @property
-    def file_format(self) -> str:
-        return self.traits.file_format
-
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         """Values of omitted inputs: the nominal load, speed and inflation pressure."""
         return {"fz": params["FNOMIN"], "vx": params["LONGVL"], "p": params["INFLPRES"]}
