@@ -85,6 +85,16 @@ class Tyre:
             opts["outputs"] = outputs
         return self.model.evaluate(inputs, self.params, **opts)
 
+    def free_radius(self) -> float:
+        """The free (unloaded) radius [m]: ``UNLOADED_RADIUS`` or ``R0`` of the
+        parameters, else the loaded radius at a vanishing load."""
+        for name in ("UNLOADED_RADIUS", "R0"):
+            value = self.params.get(name)
+            if value is not None:
+                return float(value)
+        fz_small = 1e-3 * float(self.neutral_inputs().get("fz", 4000.0))
+        return float(self.evaluate(fz=fz_small)["rl"][0])
+
     def with_params(self, **changes: float) -> Tyre:
         """A copy with some parameter values changed (strict names, bounds checked)."""
         return Tyre(self.model, self.params.with_values(**changes), self.source)

@@ -49,8 +49,6 @@ KNOWN_CIRCLES: set[frozenset[str]] = {
     # fit.qualify asks fit.fitter for the model's plan inside a function (the fit wing's
     # own issue)
     frozenset({"tyrefit.fit.fitter", "tyrefit.fit.qualify"}),
-    # drum and surface call each other (rig/drum.py, rig/surface.py: the traits work)
-    frozenset({"tyrefit.rig.drum", "tyrefit.rig.surface"}),
 }
 
 

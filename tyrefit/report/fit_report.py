@@ -457,8 +457,6 @@ def _size_checks(frame, metadata, tyres, warnings: list[str]) -> None:
     """Warn when a model looks like another tyre size than the data: its loaded radius
     at the free-rolling points, else its free radius against the data's nominal one, and
     its nominal load against the loads measured."""
-    from tyrefit.rig.drum import free_radius
-
     free = (frame.loc[frame["segment_class"] == "free_rolling"]
             if "segment_class" in frame else frame.iloc[0:0])
     nominal = (metadata.get("nominal") or {}) if isinstance(metadata, Mapping) else {}
@@ -473,9 +471,9 @@ def _size_checks(frame, metadata, tyres, warnings: list[str]) -> None:
                 warnings.append(f"{name} looks like another tyre size: its loaded radius "
                                 f"differs from the measured one by {100 * difference:.1f} % "
                                 f"at free rolling (its free radius "
-                                f"{1e3 * free_radius(Tyre(model, params)):.0f} mm)")
+                                f"{1e3 * Tyre(model, params).free_radius():.0f} mm)")
         elif nominal.get("UNLOADED_RADIUS"):
-            r0 = free_radius(Tyre(model, params))
+            r0 = Tyre(model, params).free_radius()
             data_r0 = float(nominal["UNLOADED_RADIUS"])
             if abs(r0 - data_r0) > SIZE_TOLERANCE * data_r0:
                 warnings.append(f"{name} looks like another tyre size: free radius "

@@ -39,7 +39,7 @@ How the rig uses it — exactly this, for every model:
    drum the normal pressure acts through the drum centre, so the torque balance of the
    free wheel is ``R_l·Fx = My·(1 + c·R_l)`` (:func:`tyrefit.rig.kinematics.drive_torque`);
    the rig therefore multiplies the model's ``my`` by
-   ``sqrt(1 + R0·c)/(1 + c·R_l)`` (:func:`my_factor`), which makes the drum-torque
+   ``sqrt(1 + R0·c)/(1 + c·R_l)`` (:func:`tyrefit.rig.surface.my_factor`), which makes the drum-torque
    reading follow the square-root law exactly. The spindle (wheel-centre) force then
    reads ``Fr/(1 + R_l/R_d)`` — the spindle-force factor of ISO 28580 / SAE J1269
    (:func:`spindle_force_factor`, 1.3515 for R_l = 0.30 m on the 1.707 m drum).
@@ -59,7 +59,7 @@ import numpy as np
 
 from tyrefit.core import TyreModel
 from tyrefit.errors import ConfigError
-from tyrefit.rig.surface import SurfaceContact
+from tyrefit.rig.surface import SurfaceContact, rolling_resistance_ratio
 from tyrefit.tyre import Tyre
 
 #: Magic Formula scaling factors of the first-order drum correction → exponent of r
@@ -84,11 +84,6 @@ def contact_length_ratio(r0: float, curvature: float) -> float:
     return 1.0 / math.sqrt(1.0 + r0 * curvature)
 
 
-def rolling_resistance_ratio(r0: float, curvature: float) -> float:
-    """``Fr_drum/Fr_flat = sqrt(1 + R0·c)`` [-] (rigs.md §3.1; 1.414 for R_d = R0)."""
-    return math.sqrt(1.0 + r0 * curvature)
-
-
 def flat_equivalent_rolling_resistance(fr_drum, drum_radius: float, tyre_radius: float):
     """``Fr_flat = Fr_drum·sqrt(R_d/(R_d + r_T))`` [N] for an outside drum (rigs.md §3.1)."""
     return fr_drum * math.sqrt(drum_radius / (drum_radius + tyre_radius))
@@ -105,24 +100,6 @@ def spindle_force_factor(loaded_radius, drum_radius: float):
     resistance on an outside drum [-] (rigs.md §3.1 moment balance; 1.3515 for
     r_L = 0.30 m, R_d = 0.8534 m)."""
     return 1.0 + np.asarray(loaded_radius, dtype=float) / drum_radius
-
-
-def my_factor(r0: float, curvature: float, loaded_radius):
-    """Factor on the model's ``my`` on a drum, ``sqrt(1 + R0·c)/(1 + c·R_l)`` [-], so that
-    the free-rolling drum torque follows the square-root law (module docstring, item 3)."""
-    return rolling_resistance_ratio(r0, curvature) / (
-        1.0 + curvature * np.asarray(loaded_radius, dtype=float))
-
-
-def free_radius(tyre: Tyre) -> float:
-    """The tyre's free (unloaded) radius [m]: ``UNLOADED_RADIUS`` or ``R0`` of its
-    parameters, else its loaded radius at a vanishing load."""
-    for name in ("UNLOADED_RADIUS", "R0"):
-        value = tyre.params.get(name)
-        if value is not None:
-            return float(value)
-    fz_small = 1e-3 * float(tyre.neutral_inputs().get("fz", 4000.0))
-    return float(tyre.evaluate(fz=fz_small)["rl"][0])
 
 
 def uses_curvature(model: TyreModel) -> bool:
@@ -176,7 +153,7 @@ class Drum:
 
     def prepare(self, tyre: Tyre) -> SurfaceContact:
         """The tyre on this drum: corrected where needed (module docstring)."""
-        r0 = free_radius(tyre)
+        r0 = tyre.free_radius()
         if self.side == "inside" and self.radius <= r0:
             raise ConfigError(
                 f"an inside drum of radius {self.radius:g} m is smaller than the tyre "

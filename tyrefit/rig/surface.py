@@ -61,10 +61,20 @@ class SurfaceContact:
 
     def my_factor(self, loaded_radius: np.ndarray) -> np.ndarray:
         """Factor on the model's rolling-resistance moment [-] (1 on a flat surface;
-        :func:`tyrefit.rig.drum.my_factor` on a drum)."""
+        :func:`my_factor` on a drum)."""
         rl = np.asarray(loaded_radius, dtype=float)
         if self.curvature == 0.0:
             return np.ones_like(rl)
-        from tyrefit.rig.drum import my_factor
-
         return my_factor(self.free_radius, self.curvature, rl)
+
+
+def rolling_resistance_ratio(r0: float, curvature: float) -> float:
+    """``Fr_drum/Fr_flat = sqrt(1 + R0·c)`` [-] (rigs.md §3.1; 1.414 for R_d = R0)."""
+    return math.sqrt(1.0 + r0 * curvature)
+
+
+def my_factor(r0: float, curvature: float, loaded_radius):
+    """Factor on the model's ``my`` on a drum, ``sqrt(1 + R0·c)/(1 + c·R_l)`` [-], so that
+    the free-rolling drum torque follows the square-root law (module docstring, item 3)."""
+    return rolling_resistance_ratio(r0, curvature) / (
+        1.0 + curvature * np.asarray(loaded_radius, dtype=float))
