@@ -1,7 +1,8 @@
 """The import structure of ``tyrefit/``: no import circle, and arrows point down.
 
 Every import is counted, at module level and inside functions (an import inside a
-function is still an arrow, and a circle through one is still a circle). The layers,
+function is still an arrow, and a circle through one is still a circle), except those
+for annotations only (``if TYPE_CHECKING:``), which run nothing. The layers,
 top to bottom (a module may import its own layer or lower):
 
 cli → validation → report → (fit, rig) → (conditioning, tyre) → io → models → core →
@@ -39,17 +40,9 @@ LAYERS = {
     "tyrefit._version": 10,
 }
 
-#: import circles that remain, each as the sorted modules of one strongly connected
-#: component; every entry is a known debt with its owner, not a rule
-KNOWN_CIRCLES: set[frozenset[str]] = {
-    # ConditionedData lives in the package face, which imports these two submodules;
-    # they import it back inside functions (conditioning is outside this change)
-    frozenset({"tyrefit.conditioning", "tyrefit.conditioning.nominals",
-               "tyrefit.conditioning.ramps"}),
-    # fit.qualify asks fit.fitter for the model's plan inside a function (the fit wing's
-    # own issue)
-    frozenset({"tyrefit.fit.fitter", "tyrefit.fit.qualify"}),
-}
+#: import circles that remain, each as the modules of one strongly connected component
+#: (a known debt, not a rule); none remain
+KNOWN_CIRCLES: set[frozenset[str]] = set()
 
 
 def _modules() -> dict[str, Path]:
@@ -69,7 +62,12 @@ def _imports(name: str, path: Path) -> set[str]:
     counts as the module; a parent package run implicitly does not count)."""
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     found: set[str] = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    typing_only = {id(n) for block in ast.walk(tree) if _type_checking(block)
+                   for stmt in block.body for n in ast.walk(stmt)}
+    for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue  # imports for annotations only (if TYPE_CHECKING:) run nothing
         if isinstance(node, ast.Import):
             found.update(a.name for a in node.names if a.name.split(".")[0] == "tyrefit")
         elif isinstance(node, ast.ImportFrom):
@@ -85,6 +83,15 @@ def _imports(name: str, path: Path) -> set[str]:
                 found.add(sub if sub in MODULES else module)
     found.discard(name)
     return found
+
+
+def _type_checking(node: ast.AST) -> bool:
+    """``if TYPE_CHECKING:`` (or ``typing.TYPE_CHECKING``) blocks."""
+    if not isinstance(node, ast.If):
+        return False
+    test = node.test
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
 
 
 GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}

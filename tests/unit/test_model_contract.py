@@ -14,8 +14,7 @@ import pytest
 import tyrefit
 from tyrefit import models
 from tyrefit.core import FILE_FORMATS, Finding, ModelTraits, TyreInputs, TyreModel, TyreOutputs
-from tyrefit.fit.fitter import for_model
-from tyrefit.fit.plan import default_plan
+from tyrefit.fit.plan import default_plan, for_model
 from tyrefit.fit.starts import recipe_for
 from tyrefit.resources import tyres_dir
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import replace
 from typing import Any
 
 import lmfit
@@ -26,7 +25,7 @@ from tyrefit._version import __version__
 from tyrefit.core import TyreModel
 from tyrefit.errors import ConfigError, FitError, did_you_mean
 from tyrefit.fit.data import FitData, inputs_from
-from tyrefit.fit.plan import FitPlan, Stage
+from tyrefit.fit.plan import FitPlan, Stage, for_model
 from tyrefit.fit.problem import ORDER_PREFIX, StageProblem, channel_metrics, predict_steady
 from tyrefit.fit.qualify import qualify
 from tyrefit.fit.result import ChannelMetrics, FitResult, Held, StageResult, VariedParameter
@@ -519,32 +518,6 @@ def _lm_parameters(model: TyreModel, stage: Stage, seeded: ParameterSet, free: l
         _order(lm_params, low, high, seeded, stage.name)
     return lm_params
 
-
-def for_model(model: TyreModel, plan: FitPlan) -> FitPlan:
-    """A family plan (``model = "mf"``, a ``traits.family``) names parameters of every
-    member; keep the ones this member has. Names no member knows stay, so that typos
-    are still caught."""
-
-    from tyrefit import models
-
-    family = plan.model.lower()
-    if not family or family == model.name or models.is_model_name(family):
-        return plan
-    members = [m for m in map(models.get, models.available()) if m.traits.family == family]
-    known = set().union(*(set(m.spec) for m in members)) if members else set()
-
-    def keep(name: str) -> bool:
-        return name in model.spec or name not in known
-
-    stages = tuple(
-        s.with_changes(
-            vary=tuple(n for n in s.vary if keep(n)),
-            start={k: v for k, v in s.start.items() if keep(k)},
-            bounds={k: v for k, v in s.bounds.items() if keep(k)},
-            requires={c: tuple(n for n in names if keep(n))
-                      for c, names in s.requires.items()})
-        for s in plan.stages)
-    return replace(plan, stages=stages)
 
 
 def _check_plan(model: TyreModel, plan: FitPlan, start: ParameterSet) -> None:

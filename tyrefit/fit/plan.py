@@ -55,6 +55,7 @@ from pathlib import Path
 from typing import Any
 
 from tyrefit import models
+from tyrefit.core import TyreModel
 from tyrefit.errors import ConfigError, did_you_mean
 from tyrefit.units import parse_quantity
 
@@ -333,3 +334,27 @@ def default_plan(model_name: str) -> FitPlan:
         return load_plan(name)
     text = resources.files("tyrefit.fit.plans").joinpath(name).read_text(encoding="utf-8")
     return plan_from_dict(tomllib.loads(text), source=f"built-in {name}")
+
+
+def for_model(model: TyreModel, plan: FitPlan) -> FitPlan:
+    """A family plan (``model = "mf"``, a ``traits.family``) names parameters of every
+    member; keep the ones this member has. Names no member knows stay, so that typos
+    are still caught."""
+    family = plan.model.lower()
+    if not family or family == model.name or models.is_model_name(family):
+        return plan
+    members = [m for m in map(models.get, models.available()) if m.traits.family == family]
+    known = set().union(*(set(m.spec) for m in members)) if members else set()
+
+    def keep(name: str) -> bool:
+        return name in model.spec or name not in known
+
+    stages = tuple(
+        s.with_changes(
+            vary=tuple(n for n in s.vary if keep(n)),
+            start={k: v for k, v in s.start.items() if keep(k)},
+            bounds={k: v for k, v in s.bounds.items() if keep(k)},
+            requires={c: tuple(n for n in names if keep(n))
+                      for c, names in s.requires.items()})
+        for s in plan.stages)
+    return replace(plan, stages=stages)

@@ -97,7 +97,7 @@ def preview(model: TyreModel, plan: FitPlan, data: FitData) -> list[StagePreview
     """Dry-run the stages of ``plan`` for ``model`` on ``data``: which would fit, on how
     many points, with which parameters kept at their start values; which would be
     skipped and why (no qualifying data, or a stage they build on skipped)."""
-    from tyrefit.fit.fitter import for_model
+    from tyrefit.fit.plan import for_model
     from tyrefit.fit.transient import relaxation_stage
 
     plan = for_model(model, plan)

@@ -39,8 +39,8 @@ How the rig uses it — exactly this, for every model:
    drum the normal pressure acts through the drum centre, so the torque balance of the
    free wheel is ``R_l·Fx = My·(1 + c·R_l)`` (:func:`tyrefit.rig.kinematics.drive_torque`);
    the rig therefore multiplies the model's ``my`` by
-   ``sqrt(1 + R0·c)/(1 + c·R_l)`` (:func:`tyrefit.rig.surface.my_factor`), which makes the drum-torque
-   reading follow the square-root law exactly. The spindle (wheel-centre) force then
+   ``sqrt(1 + R0·c)/(1 + c·R_l)`` (:func:`tyrefit.rig.surface.my_factor`), which makes
+   the drum-torque reading follow the square-root law exactly. The spindle (wheel-centre) force then
    reads ``Fr/(1 + R_l/R_d)`` — the spindle-force factor of ISO 28580 / SAE J1269
    (:func:`spindle_force_factor`, 1.3515 for R_l = 0.30 m on the 1.707 m drum).
 
