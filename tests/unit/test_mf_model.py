@@ -1,4 +1,4 @@
-"""Magic Formula model objects: protocol, registry, options, blocks, inputs untouched."""
+"""Magic Formula model objects: protocol, registry, options, chunks, inputs untouched."""
 
 from __future__ import annotations
 
@@ -84,17 +84,17 @@ def test_inputs_are_not_mutated(tyre):
             out["vx"][0] = 1.0
 
 
-def test_block_evaluation_equals_one_call(tyre, monkeypatch):
+def test_chunked_evaluation_equals_one_call(tyre, monkeypatch):
     inputs = _grid(tyre.params, n=1000)
     whole = tyre.model.evaluate(inputs, tyre.params, turn_slip=True)
-    monkeypatch.setattr(mf_model, "BLOCK", 128)
-    blocks = tyre.model.evaluate(inputs, tyre.params, turn_slip=True)
+    monkeypatch.setattr(mf_model, "CHUNK", 128)
+    chunks = tyre.model.evaluate(inputs, tyre.params, turn_slip=True)
     for name in OUTPUTS:
-        np.testing.assert_array_equal(blocks[name], whole[name], err_msg=name)
+        np.testing.assert_array_equal(chunks[name], whole[name], err_msg=name)
     for name, mask in whole.diagnostics["clipped"].items():
-        np.testing.assert_array_equal(blocks.diagnostics["clipped"][name], mask)
+        np.testing.assert_array_equal(chunks.diagnostics["clipped"][name], mask)
     for name in ("low_speed", "omega_converged", "rl_converged"):
-        np.testing.assert_array_equal(blocks.diagnostics[name], whole.diagnostics[name])
+        np.testing.assert_array_equal(chunks.diagnostics[name], whole.diagnostics[name])
 
 
 def test_scalar_and_batch_agree(tyre):

@@ -51,11 +51,11 @@ def test_selected_outputs_equal_the_full_evaluation_bit_for_bit(name, options):
             assert _same(value, full.diagnostics["clipped"][mask])
 
 
-def test_selected_outputs_in_blocks(monkeypatch):
+def test_selected_outputs_in_chunks(monkeypatch):
     tyre = tyrefit.load("mf61")
     inputs = _grid(tyre.params, n=1000)
     full = tyre.model.evaluate(inputs, tyre.params)
-    monkeypatch.setattr(mf_model, "BLOCK", 128)
+    monkeypatch.setattr(mf_model, "CHUNK", 128)
     for group in (("fy",), ("mz", "alpha"), ("rl", "omega")):
         part = tyre.model.evaluate(inputs, tyre.params, outputs=group)
         assert list(part) == list(group)
@@ -150,15 +150,15 @@ def test_parameters_per_point_equal_one_set_per_point(name, options):
                                        err_msg=f"{parameter}: {channel}")
 
 
-def test_varied_parameters_in_blocks_and_checked(monkeypatch):
+def test_varied_parameters_in_chunks_and_checked(monkeypatch):
     tyre = tyrefit.load("mf61")
     inputs = _grid(tyre.params, n=500)
     values = np.linspace(-40.0, -20.0, 500)
     whole = tyre.model.evaluate_varied(inputs, tyre.params, {"PKY1": values}, outputs=("fy",))
-    monkeypatch.setattr(mf_model, "BLOCK", 64)
-    blocks = tyre.model.evaluate_varied(inputs, tyre.params, {"PKY1": values},
+    monkeypatch.setattr(mf_model, "CHUNK", 64)
+    chunks = tyre.model.evaluate_varied(inputs, tyre.params, {"PKY1": values},
                                         outputs=("fy",))
-    np.testing.assert_array_equal(blocks["fy"], whole["fy"])
+    np.testing.assert_array_equal(chunks["fy"], whole["fy"])
     one = tyre.model.evaluate(inputs.take(np.array([7])),
                               tyre.params.with_values(PKY1=values[7]), outputs=("fy",))
     np.testing.assert_allclose(whole["fy"][7], one["fy"][0], rtol=1e-13)
@@ -223,7 +223,7 @@ def test_parameter_sets_of_large_inputs(monkeypatch):
     inputs = _grid(tyre.params, n=200)
     varied = {"QDZ1": tyre.params["QDZ1"] * np.array([1.0, 1.01])}
     small = tyre.model.evaluate_sets(inputs, tyre.params, varied, outputs=("mz",))
-    monkeypatch.setattr(mf_model, "BLOCK", 64)  # (limit checks not kept above a block)
+    monkeypatch.setattr(mf_model, "CHUNK", 64)  # (limit checks not kept above a chunk)
     large = tyre.model.evaluate_sets(inputs, tyre.params, varied, outputs=("mz",))
     np.testing.assert_array_equal(large["mz"], small["mz"])
     assert not np.array_equal(small["mz"][:200], small["mz"][200:])

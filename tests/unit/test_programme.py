@@ -175,7 +175,7 @@ def test_schedule_expansion():
     assert len(schedule) == 6 * 31 + 3 * 21
     np.testing.assert_allclose(np.diff(schedule.t), 0.1)
     alpha = schedule.channels["alpha"]
-    seg = schedule.segments[1]
+    seg = schedule.steps[1]
     assert seg.text == "Sweep alpha from -4 deg to 4 deg at 4 deg/s"
     np.testing.assert_allclose(alpha[seg.start:seg.start + seg.length],
                                np.radians(np.linspace(-4, 4, 21)))
@@ -226,17 +226,17 @@ def test_every_bundled_programme_parses_and_expands():
 def test_full_characterisation_feeds_every_stage():
     prog = find_programme("full_characterisation")
     schedule = build_schedule(prog, 10.0, NOMINAL)
-    kinds = {(s.kind, s.channel) for s in schedule.segments}
+    kinds = {(s.kind, s.channel) for s in schedule.steps}
     for needed in (("sweep", "fz"), ("free_roll", None), ("sweep", "kappa"),
                    ("sweep", "alpha"), ("step", "alpha"), ("step", "kappa"),
                    ("oscillate", "alpha")):
         assert needed in kinds
-    combined_alphas = {round(s.values["alpha"] / DEG, 6) for s in schedule.segments
+    combined_alphas = {round(s.values["alpha"] / DEG, 6) for s in schedule.steps
                        if s.run == "combined"}
     assert combined_alphas == {2.0, 4.0, 6.0, 8.0}
-    speeds = {round(s.values["vs"] * 3.6) for s in schedule.segments if s.run == "free_rolling"}
+    speeds = {round(s.values["vs"] * 3.6) for s in schedule.steps if s.run == "free_rolling"}
     assert len(speeds) >= 3
-    pressures = {s.values["p"] for s in schedule.segments if s.run == "fy0_mz0"}
+    pressures = {s.values["p"] for s in schedule.steps if s.run == "fy0_mz0"}
     assert len(pressures) == 3
-    cambers = {s.values["gamma"] for s in schedule.segments if s.run == "fy0_mz0"}
+    cambers = {s.values["gamma"] for s in schedule.steps if s.run == "fy0_mz0"}
     assert len(cambers) == 3

@@ -70,7 +70,7 @@ from tyrefit.core import (
     select_outputs,
 )
 from tyrefit.errors import InputError
-from tyrefit.models.guo_xu_carcass import Carcass, small_slip_stiffness, solve_in_blocks
+from tyrefit.models.guo_xu_carcass import Carcass, small_slip_stiffness, solve_in_chunks
 from tyrefit.models.guo_xu_friction import FRICTION_LAWS, FRICTION_LOGS, FrictionLaw
 from tyrefit.models.guo_xu_patch import PatchPoints, PatchSettings
 from tyrefit.models.guo_xu_pressure import PressureLaw, check_pressure_shape, width_law
@@ -351,7 +351,7 @@ class GuoXuModel:
                                     np.tan(inputs.alpha[idx]), np.abs(inputs.vx[idx]),
                                     inputs.gamma[idx])
             peak_mu = st.friction.peak * max(1.0, params["MU_Y_RATIO"])
-            sol = solve_in_blocks(pts, st, cc, peak_mu=peak_mu, tol=float(opts["tol"]),
+            sol = solve_in_chunks(pts, st, cc, peak_mu=peak_mu, tol=float(opts["tol"]),
                                   max_iter=int(opts["max_iter"]))
             fx[idx], fy[idx], mz[idx] = sol.fx, sol.fy, sol.mz
             converged[idx], iterations[idx], residual[idx] = (

@@ -331,23 +331,23 @@ def _solve_small(jac: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     return np.stack([x0, x1], axis=1)
 
 
-#: points per block in :func:`solve_in_blocks` (keeps the working arrays in cache)
-BLOCK = 8192
+#: points per chunk in :func:`solve_in_chunks` (keeps the working arrays in cache)
+CHUNK = 8192
 
 
-def solve_in_blocks(pts: PatchPoints, st: PatchSettings, cc: Carcass, *, peak_mu: float,
-                    tol: float = 1e-9, max_iter: int = 50, block: int | None = None
+def solve_in_chunks(pts: PatchPoints, st: PatchSettings, cc: Carcass, *, peak_mu: float,
+                    tol: float = 1e-9, max_iter: int = 50, chunk: int | None = None
                     ) -> CarcassSolution:
-    """:func:`solve_carcass` over blocks of ``block`` (default :data:`BLOCK`) points.
+    """:func:`solve_carcass` over chunks of ``chunk`` (default :data:`CHUNK`) points.
 
-    Only cache blocking: the result is the same as one call on all points.
+    Only cache chunking: the result is the same as one call on all points.
     """
     n = len(pts)
-    block = block or BLOCK
-    if n <= block:
+    chunk = chunk or CHUNK
+    if n <= chunk:
         return solve_carcass(pts, st, cc, peak_mu=peak_mu, tol=tol, max_iter=max_iter)
-    parts = [solve_carcass(pts.take(slice(i, i + block)), st, cc, peak_mu=peak_mu, tol=tol,
-                           max_iter=max_iter) for i in range(0, n, block)]
+    parts = [solve_carcass(pts.take(slice(i, i + chunk)), st, cc, peak_mu=peak_mu, tol=tol,
+                           max_iter=max_iter) for i in range(0, n, chunk)]
     return CarcassSolution(
         *(np.concatenate([getattr(p, name) for p in parts], axis=-1)
           for name in ("fx", "fy", "mz", "uc", "converged", "iterations", "residual")))

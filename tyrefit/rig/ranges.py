@@ -54,7 +54,7 @@ def check_limits(schedule: Schedule, limits: Mapping[str, float], rig_name: str)
             continue
         peak_at = int(np.argmax(np.where(finite, np.abs(values), -np.inf)))
         if abs(values[peak_at]) > limit:
-            seg = schedule.segments[int(schedule.segment[peak_at])]
+            seg = schedule.steps[int(schedule.step[peak_at])]
             raise ConfigError(
                 f"the programme asks for a {what} of {show(ch, values[peak_at])} in "
                 f"'{seg.label()}', beyond the {what} limit {show(ch, limit)} of rig "

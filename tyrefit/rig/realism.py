@@ -475,7 +475,7 @@ def plan(realism: Realism, schedule, heating: Callable[[np.ndarray], np.ndarray]
     """The set points the tyre runs at under ``realism``: ``heating(fz)`` gives the
     tread's heating power [W] per sample at the loads ``fz`` [N] (one model call)."""
     ch = schedule.channels
-    phase, cold_start = sample_phases(schedule.segments, schedule.segment, schedule.block,
+    phase, cold_start = sample_phases(schedule.steps, schedule.step, schedule.block,
                                       realism.cold_sweep and realism.heats)
     fz = load_control(realism, schedule.t, ch["fz"], ch["alpha"], ch["kappa"], seed)
     set_points = {"fz": fz}

@@ -39,7 +39,7 @@ SET_CHANNELS = ("fz", "h", "alpha", "kappa", "torque", "gamma", "p", "vs")
 
 
 @dataclass(frozen=True)
-class Segment:
+class ScheduledStep:
     """One step at one condition: where it sits in the time base and what it is."""
 
     index: int
@@ -61,19 +61,20 @@ class Segment:
 
 @dataclass(frozen=True)
 class Schedule:
-    """Set points per sample (SI) plus the bookkeeping of segments and condition blocks.
+    """Set points per sample (SI) plus the bookkeeping of steps and condition blocks.
 
     ``channels`` holds ``fz h alpha kappa torque gamma p vs`` (NaN where a channel is
-    not the controlled one); ``segment`` and ``block`` are integer labels per sample;
+    not the controlled one); ``step`` and ``block`` are integer labels per sample (the
+    scheduled step, :class:`ScheduledStep`, and the condition block);
     ``calibrating`` marks the free-rolling calibration samples.
     """
 
     t: np.ndarray
     channels: dict[str, np.ndarray]
-    segment: np.ndarray
+    step: np.ndarray
     block: np.ndarray
     calibrating: np.ndarray
-    segments: tuple[Segment, ...]
+    steps: tuple[ScheduledStep, ...]
     blocks: tuple[Mapping[str, float], ...]
     block_runs: tuple[str, ...]
     sample_rate: float
@@ -102,7 +103,7 @@ def build_schedule(programme: Programme, sample_rate: float,
     Refuses, before allocating anything, a run of more than :data:`MAX_SAMPLES` samples."""
     _check_size(programme, sample_rate, nominal)
     parts: list[dict[str, np.ndarray]] = []
-    segments: list[Segment] = []
+    segments: list[ScheduledStep] = []
     blocks: list[Mapping[str, float]] = []
     block_runs: list[str] = []
     start = 0
@@ -119,8 +120,8 @@ def build_schedule(programme: Programme, sample_rate: float,
     channels = {ch: joined[ch] for ch in SET_CHANNELS}
     return Schedule(
         t=np.arange(start, dtype=np.float64) / sample_rate, channels=channels,
-        segment=joined["segment"].astype(np.int64), block=joined["block"].astype(np.int64),
-        calibrating=joined["calibrating"].astype(bool), segments=tuple(segments),
+        step=joined["segment"].astype(np.int64), block=joined["block"].astype(np.int64),
+        calibrating=joined["calibrating"].astype(bool), steps=tuple(segments),
         blocks=tuple(blocks), block_runs=tuple(block_runs), sample_rate=sample_rate)
 
 
@@ -189,7 +190,7 @@ def _expand_run(run: Run, fs: float, nominal: Mapping[str, float], start: int,
         values = {ch: float(cond[ch][c]) for ch in SET_CHANNELS if np.isfinite(cond[ch][c])}
         blocks.append(values)
         for i, step in enumerate(run.steps):
-            segments.append(Segment(
+            segments.append(ScheduledStep(
                 index=first_segment + c * len(run.steps) + i, run=run.name, condition=c,
                 block=first_block + c, step=i, kind=step.kind, text=str(step),
                 start=start + c * per_condition + int(offsets[i]), length=lengths[i],
@@ -249,7 +250,7 @@ def _template(step: Step, fs: float, nominal: Mapping[str, float], cond_long: st
     return {"n": n, "abs": absolute, "off": offset, "on": on}
 
 
-def _check(run: Run, out: Mapping[str, np.ndarray], segments: list[Segment],
+def _check(run: Run, out: Mapping[str, np.ndarray], segments: list[ScheduledStep],
            start: int) -> None:
     """Impossible set points are errors naming the run and step."""
     checks = (  # (channel, lowest allowed value, inclusive, message, hint)

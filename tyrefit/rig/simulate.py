@@ -400,8 +400,8 @@ def _note_failures(solution: Solution, schedule: Schedule, notes: list[str]) -> 
             ("the spindle height could not be held (the tyre lifts off?)",
              solution.height_failed)):
         if mask.any():
-            steps = sorted({schedule.segments[int(s)].label()
-                            for s in np.unique(schedule.segment[mask])})
+            steps = sorted({schedule.steps[int(s)].label()
+                            for s in np.unique(schedule.step[mask])})
             notes.append(f"warning: {what} at {int(mask.sum())} samples, in "
                          + "; ".join(steps[:3]) + (" ..." if len(steps) > 3 else ""))
 
@@ -449,12 +449,12 @@ def _report(schedule: Schedule, settings, steady: Solution,
             "vs": ch["vs"], "alpha": inputs.alpha, "gamma": inputs.gamma, "p": inputs.p}
     if lab is not None:
         true = lab.loads(true, schedule.t, true["omega"])
-    measured = measure(true, settings, schedule.segment, seed=seed)
+    measured = measure(true, settings, schedule.step, seed=seed)
     vx = measured["vs"] * np.cos(measured["alpha"])
     re = calibration.re[schedule.block]
     fz_set = np.where(np.isfinite(ch["fz"]), ch["fz"], steady.outputs["fz"])
     columns = {
-        "t": schedule.t, "step": schedule.segment.astype(np.float64),
+        "t": schedule.t, "step": schedule.step.astype(np.float64),
         "fz_set": fz_set, "alpha_set": ch["alpha"], "gamma_set": ch["gamma"],
         "p_set": ch["p"], "vs_set": ch["vs"],
         "fz": measured["fz"], "kappa": slip_from_spin(measured["omega"], vx, re),
@@ -470,7 +470,7 @@ def _report(schedule: Schedule, settings, steady: Solution,
 def _truth(schedule: Schedule, inputs: TyreInputs, outputs, kinematic) -> pd.DataFrame:
     """Noise-free model inputs and contact-centre outputs (``kappa``, ``alpha``: the
     kinematic slips; in transient mode ``kappa_lag``, ``alpha_lag`` are the lagged ones)."""
-    data = {"t": schedule.t, "step": schedule.segment.astype(np.float64),
+    data = {"t": schedule.t, "step": schedule.step.astype(np.float64),
             "kappa": kinematic[0], "alpha": kinematic[1]}
     if inputs.kappa is not kinematic[0]:
         data["kappa_lag"], data["alpha_lag"] = inputs.kappa, inputs.alpha
@@ -498,7 +498,7 @@ def _metadata(tyre, rig: Rig, programme: Programme, schedule: Schedule, mode, se
               seed, calibration: _Calibration, evaluate: _Evaluator) -> dict[str, Any]:
     file, digest = parameters_hash(tyre)
     steps = []
-    for seg in schedule.segments:
+    for seg in schedule.steps:
         steps.append({"step": seg.index, "run": seg.run, "index": seg.step,
                       "kind": seg.kind, "text": seg.text, "condition": dict(seg.values),
                       "block": seg.block,

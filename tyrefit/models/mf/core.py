@@ -7,7 +7,7 @@ works on 1-D float64 arrays of equal length.
 
 Each output is handed to ``emit`` as soon as it is known and intermediate results are
 released (``del``) once no later equation needs them: the arrays alive at a time then
-stay few, which keeps a block of points in the processor cache (see
+stay few, which keeps a chunk of points in the processor cache (see
 :mod:`tyrefit.models.mf.model`).
 """
 

@@ -1,9 +1,9 @@
 """The Magic Formula model objects MF52, MF61 and MF62 (the :class:`TyreModel` protocol).
 
 A model binds a version of the shared core (:mod:`tyrefit.models.mf.core`) to its
-parameter table. Evaluation runs in blocks of :data:`BLOCK` points so that the many
-intermediate arrays of the Magic Formula stay in the processor cache; the block loop
-is over memory, not over points, and every block is one vectorised evaluation.
+parameter table. Evaluation runs in chunks of :data:`CHUNK` points so that the many
+intermediate arrays of the Magic Formula stay in the processor cache; the chunk loop
+is over memory, not over points, and every chunk is one vectorised evaluation.
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ _MAYBE_PASSED = ("fz", "kappa", "alpha", "phit", "p", "omega")
 """Outputs that are the unchanged input where no limit, load sign or low-speed rule
 applies, or where omega is given (then returned as read-only views, not copied)."""
 
-BLOCK = 16384
-"""Points per evaluation block (cache-sized; the result does not depend on it)."""
+CHUNK = 16384
+"""Points per evaluation chunk (cache-sized; the result does not depend on it)."""
 
 REFERENCES = (
     "H. B. Pacejka, Tire and Vehicle Dynamics, 3rd ed., Butterworth-Heinemann, 2012, "
@@ -78,39 +78,39 @@ def _read_only(values: np.ndarray) -> np.ndarray:
 
 
 class _Collector:
-    """Gathers the outputs of the blocks of one evaluation into arrays of all points.
+    """Gathers the outputs of the chunks of one evaluation into arrays of all points.
 
-    An output that is the block's own input array (an input passed on unchanged) is
-    not copied; an output that every block passed on is the input itself (read-only).
+    An output that is the chunk's own input array (an input passed on unchanged) is
+    not copied; an output that every chunk passed on is the input itself (read-only).
     """
 
     def __init__(self, inputs: dict[str, np.ndarray], n: int, wanted: tuple[str, ...]):
         self.inputs = inputs
         self.n = n
         self.wanted = frozenset(wanted)
-        # allocated before any block runs: the memory of one call's outputs is then
+        # allocated before any chunk runs: the memory of one call's outputs is then
         # reused by the next call instead of being requested anew from the system
         self.arrays: dict[str, np.ndarray] = {name: np.empty(n) for name in wanted
                                               if name not in _PASSED + _MAYBE_PASSED}
         self.part = slice(0, 0)
-        self.block_inputs: dict[str, np.ndarray] = {}
+        self.chunk_inputs: dict[str, np.ndarray] = {}
 
-    def block(self, part: slice) -> tuple[np.ndarray, ...]:
-        """Start the block ``part``; returns its input arrays in ``inputs`` order."""
+    def chunk(self, part: slice) -> tuple[np.ndarray, ...]:
+        """Start the chunk ``part``; returns its input arrays in ``inputs`` order."""
         self.part = part
-        self.block_inputs = {name: values[part] for name, values in self.inputs.items()}
-        return tuple(self.block_inputs.values())
+        self.chunk_inputs = {name: values[part] for name, values in self.inputs.items()}
+        return tuple(self.chunk_inputs.values())
 
     def put(self, name: str, values: np.ndarray) -> None:
-        """Store the block's output ``name`` (if it is wanted)."""
+        """Store the chunk's output ``name`` (if it is wanted)."""
         if name in _PASSED or name not in self.wanted:
             return
         target = self.arrays.get(name)
-        if name in _MAYBE_PASSED and values is self.block_inputs[name]:
+        if name in _MAYBE_PASSED and values is self.chunk_inputs[name]:
             if target is not None:
                 target[self.part] = values
             return
-        if target is None:  # an input changed: earlier blocks (if any) passed it on
+        if target is None:  # an input changed: earlier chunks (if any) passed it on
             target = self.arrays[name] = self.inputs[name].copy()
         target[self.part] = values
 
@@ -348,7 +348,7 @@ class MagicFormula:
         base = coefficients(params, self.spec)
         P = SimpleNamespace(**{**vars(base), **repeated})
         prepared = (_prepare_once(inputs, base, bool(opts["limits"]), bool(opts["alpha_star"]))
-                    if n <= BLOCK else None)  # (only small inputs are kept)
+                    if n <= CHUNK else None)  # (only small inputs are kept)
         out, diag = evaluate_arrays(
             inputs.fz, inputs.kappa, inputs.alpha, inputs.gamma, inputs.phit, inputs.vx,
             inputs.p, inputs.omega, P, self.version, turn_slip_on=bool(opts["turn_slip"]),
@@ -380,12 +380,12 @@ class MagicFormula:
                   "p": inputs.p, "omega": inputs.omega}
         flags = {"turn_slip_on": bool(opts["turn_slip"]),
                  "alpha_star": bool(opts["alpha_star"]), "limits": bool(opts["limits"])}
-        if n <= BLOCK:
+        if n <= CHUNK:
             prepared = _prepare_once(inputs, P, flags["limits"], flags["alpha_star"])
             out, diag = evaluate_arrays(*arrays.values(), P, self.version, outputs=wanted,
                                         prepared=prepared, **flags)
         else:
-            out, diag = self._evaluate_blocks(arrays, n, P, varied, flags, names)
+            out, diag = self._evaluate_chunks(arrays, n, P, varied, flags, names)
         for name in _PASSED:  # the inputs themselves, read-only
             out[name] = _read_only(getattr(inputs, name))
         selected = {name: out[name] for name in names}
@@ -396,27 +396,27 @@ class MagicFormula:
                 selected[name] = _read_only(value)
         return TyreOutputs(selected, diag)
 
-    def _evaluate_blocks(self, arrays: dict[str, np.ndarray], n: int, P: SimpleNamespace,
+    def _evaluate_chunks(self, arrays: dict[str, np.ndarray], n: int, P: SimpleNamespace,
                          varied: dict[str, np.ndarray], flags: dict[str, bool],
                          names: tuple[str, ...]
                          ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        """:func:`evaluate_arrays` of the outputs ``names`` over blocks of :data:`BLOCK`
-        points, collected (per-point coefficients ``varied`` cut into the same blocks)."""
+        """:func:`evaluate_arrays` of the outputs ``names`` over chunks of :data:`CHUNK`
+        points, collected (per-point coefficients ``varied`` cut into the same chunks)."""
         collector = _Collector(arrays, n, names)
         diag: dict[str, Any] = {"clipped": {name: np.empty(n, dtype=bool)
                                             for name in CLIPPED_INPUTS}}
         wanted = None if names is OUTPUTS else frozenset(names)
-        for start in range(0, n, BLOCK):
-            part = slice(start, min(start + BLOCK, n))
-            block_P = P if not varied else SimpleNamespace(
+        for start in range(0, n, CHUNK):
+            part = slice(start, min(start + CHUNK, n))
+            chunk_P = P if not varied else SimpleNamespace(
                 **{**vars(P), **{name: values[part] for name, values in varied.items()}})
-            _, block_diag = evaluate_arrays(*collector.block(part), block_P, self.version,
+            _, chunk_diag = evaluate_arrays(*collector.chunk(part), chunk_P, self.version,
                                             emit=collector.put, outputs=wanted, **flags)
             for name in CLIPPED_INPUTS:
-                diag["clipped"][name][part] = block_diag["clipped"][name]
+                diag["clipped"][name][part] = chunk_diag["clipped"][name]
             for name in _FLAGS:
-                if name in block_diag:
-                    diag.setdefault(name, np.empty(n, dtype=bool))[part] = block_diag[name]
+                if name in chunk_diag:
+                    diag.setdefault(name, np.empty(n, dtype=bool))[part] = chunk_diag[name]
         return collector.outputs(), diag
 
     def pure_slip_coefficients(self, params: ParameterSet, fz: Any, *, gamma: Any = 0.0,
