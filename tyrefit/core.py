@@ -249,6 +249,33 @@ class ModelTraits:
         return self.tir_formats[0] if self.tir_formats else None
 
 
+class FromTraits:
+    """``name``, ``title``, ``spec``, ``references`` and ``variant`` of a model, read from
+    its ``traits`` (a base for models that declare :class:`ModelTraits`)."""
+
+    traits: ModelTraits
+
+    @property
+    def name(self) -> str:
+        return self.traits.name
+
+    @property
+    def title(self) -> str:
+        return self.traits.title
+
+    @property
+    def spec(self) -> ParameterSpec:
+        return self.traits.spec
+
+    @property
+    def references(self) -> tuple[str, ...]:
+        return self.traits.references
+
+    @property
+    def variant(self) -> str | None:
+        return self.traits.variant
+
+
 @runtime_checkable
 class TyreModel(Protocol):
     """What every tyre model provides (stateless; parameters come in a ParameterSet).

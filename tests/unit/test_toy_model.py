@@ -21,7 +21,7 @@ from click.testing import CliRunner
 
 from tyrefit import models
 from tyrefit.cli.main import cli
-from tyrefit.core import ModelTraits, TyreInputs, TyreOutputs, select_outputs
+from tyrefit.core import FromTraits, ModelTraits, TyreInputs, TyreOutputs, select_outputs
 from tyrefit.params import Param, ParameterSet, ParameterSpec
 from tyrefit.tyre import Tyre
 
@@ -58,27 +58,11 @@ optional = true
 
 
 @dataclass(frozen=True, eq=False)
-class ToyTyre:
+class ToyTyre(FromTraits):
     """Linear stiffnesses proportional to the load, saturating at ``MU fz``; ISO-W, SI."""
 
     traits: ModelTraits
     options: dict = field(default_factory=dict)
-
-    @property
-    def name(self) -> str:
-        return self.traits.name
-
-    @property
-    def title(self) -> str:
-        return self.traits.title
-
-    @property
-    def spec(self) -> ParameterSpec:
-        return self.traits.spec
-
-    @property
-    def references(self) -> tuple[str, ...]:
-        return self.traits.references
 
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         return {"fz": params["FNOMIN"], "vx": 16.7}

@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tyrefit.core import ModelOption, ModelTraits
+from tyrefit.core import FromTraits, ModelOption, ModelTraits
 from tyrefit.errors import InputError
-from tyrefit.params import ParameterSet, ParameterSpec
+from tyrefit.params import ParameterSet
 
 #: speed used for an omitted ``vx`` [m/s] (60 km/h); the steady-state forces of the
 #: physical models do not depend on speed, only the rolling-resistance fade does.
@@ -187,7 +187,7 @@ def to_iso(
 
 
 @dataclass(frozen=True, eq=False)
-class PhysicalModel:
+class PhysicalModel(FromTraits):
     """Protocol attributes shared by the physical models (Gim, brush, Fiala, Sakai).
 
     ``traits`` says what the model is; ``name``, ``title``, ``spec``, ``references`` and
@@ -198,26 +198,6 @@ class PhysicalModel:
 
     traits: ModelTraits
     options: Mapping[str, ModelOption] = field(default_factory=dict)
-
-    @property
-    def name(self) -> str:
-        return self.traits.name
-
-    @property
-    def title(self) -> str:
-        return self.traits.title
-
-    @property
-    def spec(self) -> ParameterSpec:
-        return self.traits.spec
-
-    @property
-    def references(self) -> tuple[str, ...]:
-        return self.traits.references
-
-    @property
-    def variant(self) -> str | None:
-        return self.traits.variant
 
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         """Values for omitted inputs: ``fz = FNOMIN``, ``vx`` = 16.7 m/s, others 0."""

@@ -16,7 +16,14 @@ from typing import Any
 
 import numpy as np
 
-from tyrefit.core import ModelOption, ModelTraits, TyreInputs, TyreOutputs, resolve_options
+from tyrefit.core import (
+    FromTraits,
+    ModelOption,
+    ModelTraits,
+    TyreInputs,
+    TyreOutputs,
+    resolve_options,
+)
 from tyrefit.errors import InputError, did_you_mean
 from tyrefit.models.mf.conditions import (
     CLIPPED_INPUTS,
@@ -236,7 +243,7 @@ def asymmetry_parameters(version: str) -> tuple[str, ...]:
 
 
 @dataclass(frozen=True, eq=False)
-class MagicFormula:
+class MagicFormula(FromTraits):
     """A steady-state Magic Formula model (version ``"52"``, ``"61"`` or ``"62"``);
     ``name``, ``title``, ``spec`` and ``references`` are those of its ``traits``."""
 
@@ -244,22 +251,6 @@ class MagicFormula:
     version: str
     options: dict[str, ModelOption] = field(default_factory=lambda: dict(_OPTIONS),
                                             repr=False)
-
-    @property
-    def name(self) -> str:
-        return self.traits.name
-
-    @property
-    def title(self) -> str:
-        return self.traits.title
-
-    @property
-    def spec(self) -> ParameterSpec:
-        return self.traits.spec
-
-    @property
-    def references(self) -> tuple[str, ...]:
-        return self.traits.references
 
     def neutral_inputs(self, params: ParameterSet) -> dict[str, float]:
         """Values of omitted inputs: the nominal load, speed and inflation pressure."""
