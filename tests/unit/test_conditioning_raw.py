@@ -160,3 +160,11 @@ def test_summary_carries_the_rules_and_is_json(conditioned):
     assert summary["rules"]["rows"]["in_dropped_segments"]["warm_up"] > 0
     assert summary["detected_offsets"]["fx"]["removed"] is False
     assert "n_deselected" in conditioned.segments.columns and text
+
+
+def test_binning_conditioned_rows_equals_conditioning_binned(run):
+    """What the fit does (condition once, then bin) equals conditioning with binning."""
+    once = condition(run.measurement, points_per_curve=40, average_passes=True)
+    binned = condition(run.measurement).binned(40, True)
+    pd.testing.assert_frame_equal(once.data, binned.data)
+    assert once.notes == binned.notes and once.options == binned.options

@@ -163,6 +163,22 @@ class ConditionedData:
             self.segments.to_csv(fh, index=False, lineterminator="\n")
         return path
 
+    def binned(self, points_per_curve: int | None = None,
+               average_passes: bool = False) -> ConditionedData:
+        """These rows with the sweeps binned, as ``condition(...,
+        points_per_curve=..., average_passes=...)`` gives them, without conditioning the
+        measurement again (``average_passes`` alone bins at 50 points)."""
+        if points_per_curve is None and not average_passes:
+            return self
+        n_points = points_per_curve or 50
+        data = bin_sweeps(self.data, self.segments, points_per_curve=n_points,
+                          average_passes=average_passes, dt=1.0 / self.sample_rate)
+        options = {**self.options, "points_per_curve": points_per_curve,
+                   "average_passes": average_passes}
+        return replace(self, data=data, options=options,
+                       notes=[*self.notes[:-1], _binning_note(n_points, average_passes),
+                              *self.notes[-1:]])
+
     def summary(self) -> dict[str, Any]:
         """Levels (SI values per level channel) and segments as plain Python."""
         return {
@@ -332,9 +348,7 @@ def condition(
         n_points = points_per_curve or 50
         work = bin_sweeps(work, table, points_per_curve=n_points,
                           average_passes=average_passes, dt=dt)
-        notes.append(f"sweeps binned to {n_points} points per curve"
-                     + (", up and down passes averaged" if average_passes else
-                        ", each pass on its own"))
+        notes.append(_binning_note(n_points, average_passes))
     notes.append(_segment_note(table))
     return replace(result, data=work, options=options, notes=notes, offsets=offsets,
                    detected_offsets=detected, vertical=vertical, rules=rules)
@@ -358,6 +372,11 @@ def tread_temperature(frame: pd.DataFrame) -> np.ndarray | None:
 
 
 # --- internals ------------------------------------------------------------------------
+
+
+def _binning_note(n_points: int, average_passes: bool) -> str:
+    return (f"sweeps binned to {n_points} points per curve"
+            + (", up and down passes averaged" if average_passes else ", each pass on its own"))
 
 
 def select_rows(frame: pd.DataFrame, mask: np.ndarray) -> pd.DataFrame:

@@ -58,10 +58,10 @@ def load_fit_data(
     conditioning: Mapping[str, Any] | None = None,
     outlier_channels: Sequence[str] | None = None,
 ) -> PreparedData:
-    """Condition every measurement twice (binned for steady stages, unbinned for
-    transient ones) and join them into one :class:`FitData` (each file its own time
-    series). Files of different tyres (:func:`tyre_identity`) are an error unless
-    ``allow_mixed``. ``conditioning``: more keyword arguments of
+    """Condition every measurement once, bin its sweeps (binned rows for steady stages,
+    the unbinned ones for transient stages) and join them into one :class:`FitData`
+    (each file its own time series). Files of different tyres (:func:`tyre_identity`)
+    are an error unless ``allow_mixed``. ``conditioning``: more keyword arguments of
     :func:`~tyrefit.conditioning.condition` (outliers, selection, remove_offsets);
     ``outlier_channels``: the channels judged for outliers (the fit's)."""
     extra = {**(conditioning or {})}
@@ -71,9 +71,8 @@ def load_fit_data(
     suggestions: dict[str, dict] = {}
     identities: list[tuple[str, dict[str, Any]]] = []
     for m in measurements:
-        binned = condition(m, points_per_curve=points_per_curve,
-                           average_passes=average_passes, lowpass_hz=lowpass_hz, **extra)
         series = condition(m, lowpass_hz=lowpass_hz, **extra)
+        binned = series.binned(points_per_curve, average_passes)
         source = {"path": str(m.source) if m.source else None, "format": m.format}
         if m.source and Path(m.source).is_file():
             source["sha256"] = file_sha256(m.source)
