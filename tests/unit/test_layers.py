@@ -27,6 +27,7 @@ LAYERS = {
     "tyrefit.report": 2,
     "tyrefit.fit": 3,
     "tyrefit.rig": 3,
+    "tyrefit.kpi": 3,           # tyre characteristics: evaluates tyres, reads rig ranges
     "tyrefit.conditioning": 4,
     "tyrefit.tyre": 4,
     "tyrefit.io": 5,

@@ -24,6 +24,7 @@ COMMANDS: dict[str, str] = {
     "fit": "tyrefit.cli.fit_cmd:fit_cmd",
     "report": "tyrefit.cli.report_cmd:report",
     "validate": "tyrefit.cli.validate_cmd:validate",
+    "kpi": "tyrefit.cli.kpi_cmd:kpi",
 }
 
 
