@@ -123,3 +123,17 @@ def test_a_misspelt_channel_is_an_error_with_a_suggestion(fitted, tmp_path):
     assert done.exit_code == 1
     assert "no channel 'fyy'" in done.output and "did you mean 'fy'" in done.output
     assert not out.exists()
+
+
+def test_compare_with_itself_summary_first_and_characteristics(fitted, tmp_path):
+    run, tir, result = fitted
+    out = tmp_path / "self.html"
+    done = _invoke(run.path, "--model", tir, "--result", result, "--compare", tir,
+                   "--channels", "fy", "-o", out, "-q")
+    assert done.exit_code == 0, done.output
+    text = out.read_text(encoding="utf-8")
+    assert text.index('id="summary"') < text.index("<figure") < text.index('id="kpi"')
+    assert 'id="compare-parameters"' in text and 'class="diff"' not in text
+    assert "highlighted (0)" in text
+    assert "<th>fit · FNOMIN" in text and "<th>fitted.tir · 5 kN</th>" in text
+    assert "<td>tyre</td><td>fitted.tir</td>" in text.split("<figure", 1)[0]

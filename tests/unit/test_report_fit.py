@@ -256,3 +256,110 @@ def test_band_stays_narrow_with_near_singular_correlations():
     for panel in built.figures["curves:fy"]:
         sigma = panel.series["fit"]["sigma"]
         assert 0.0 < sigma.max() < rmse, (panel.title, sigma.max(), rmse)
+
+
+# --- page order, summary, grouped tables, characteristics, comparison ------------------
+
+
+@pytest.fixture(scope="module")
+def page(report):
+    return render_fit_report(report)
+
+
+def test_summary_comes_first_then_figures_then_tables(run, page):
+    text = page
+    summary = text.index('<section id="summary"')
+    first_figure = text.index("<figure")
+    assert summary < first_figure < text.index('id="parameters"') < text.index('id="kpi"')
+    assert first_figure < text.index('id="warnings"') < text.index('id="provenance"')
+    head = text[summary:first_figure]
+    fy = next(m for m in run.result.headline if m.channel == "fy")
+    assert f"{fy.nrmse_pct:.3g}" in head and "5 fitted" in head
+    assert "loads 2.5, 5 kN" in head and "Most important findings" in head
+    assert "UMAX–UMIN" in head  # the only finding of this fit: a strong correlation
+
+
+def test_correlations_are_one_table_with_stage_parameter_partner_r(run, report, page):
+    text = page
+    strong = [(s.name, a, b, r) for s in run.result.stages for a, b, r in s.strong_correlations]
+    assert strong and report.correlations == [[s, a, b, f"{r:+.4f}"] for s, a, b, r in strong]
+    assert text.count('class="correlations"') == 1
+    table = text[text.index('class="correlations"'):].split("</table>", 1)[0]
+    assert "<th>partner</th>" in table and table.count("<tr>") == len(strong) + 1
+
+
+def test_kpi_table_holds_the_fitted_and_compared_tyres_at_fnomin_and_the_data_loads(
+        run, report, page):
+    from tyrefit import kpi
+
+    fitted = tyrefit.Tyre(run.model, run.result.params)
+    fnomin = run.result.params["FNOMIN"]
+    assert report.kpi_headers[2:] == [
+        f"fit · FNOMIN ({fnomin / 1000:.3g} kN)", f"gim · FNOMIN ({fnomin / 1000:.3g} kN)",
+        "fit · 5 kN", "gim · 5 kN"]
+    expected = kpi.characteristics(fitted, [("FNOMIN", fnomin)])[0]
+    row = next(r for r in report.kpi_table if r[0] == "cornering stiffness C_alpha")
+    assert row[2] == kpi.shown(expected, kpi.FIGURES[0])
+    assert np.isclose(report.kpi_rows[0]["cornering_stiffness_n_per_rad"],
+                      expected["cornering_stiffness_n_per_rad"], rtol=1e-12)
+    assert report.kpi_rows[2]["fz_n"] == pytest.approx(5000.0, rel=0.01)
+    kpi_section = page[page.index('id="kpi"'):].split("</section>", 1)[0]
+    assert "<details><summary>Definitions</summary>" in kpi_section
+    assert kpi.FIGURES[0].definition.replace("<", "&lt;") in kpi_section
+
+
+def test_compare_with_itself_shows_no_difference_and_with_another_tyre_does(run, report,
+                                                                           page):
+    same = tyrefit.Tyre(run.model, run.result.params, source="self.tir")
+    itself = build_fit_report(run.result, run.prepared.data, run.model, compare=[same],
+                              channels=["fy"])
+    assert itself.compare_differences == 0
+    text = render_fit_report(itself)
+    assert 'class="diff"' not in text and 'id="compare-parameters"' in text
+    freed = set(run.result.fitted_names())
+    assert {r[0] for r in itself.compare_table} == freed
+    assert report.compare_differences > 0
+    marked = [r[0] for r in report.compare_table if 'class="diff"' in r[3]]
+    assert len(marked) == report.compare_differences and "CALPHA" in marked
+    assert page.count('<mark class="diff">') == len(marked)
+
+
+def test_findings_rank_stages_then_checks_then_excitation_then_correlations(run):
+    doc = json.loads(run.result.to_json())
+    stages = doc["stages"]
+    stages[-1].update(status="not identified", reason="no data moved it")
+    stages[0]["held"] = [{"name": "PCX1", "kind": "not excited", "reason": "", "channel": "p",
+                          "detail": {}}]
+    doc["findings"] = [{"severity": "warning", "parameter": "PEX1", "message": "E > 1"},
+                       {"severity": "error", "parameter": "PDX1", "message": "Dx <= 0"}]
+    built = build_fit_report(doc, run.prepared.data, run.model, channels=["fy"])
+    assert built.findings[:4] == [
+        f"stage {stages[-1]['name']} not identified: no data moved it",
+        "check error: PDX1: Dx <= 0", "check warning: PEX1: E > 1",
+        f"stage {stages[0]['name']}: kept at start, the data do not vary p: PCX1"]
+    assert "correlated above 0.95" in built.findings[-1]
+    text = render_fit_report(built)
+    summary = text[text.index('id="summary"'):text.index("<figure")]
+    assert "check error: PDX1" in summary and "E &gt; 1" in summary
+    assert "PCX1" not in summary and "1 not identified" in summary
+    assert "more in the warnings below" in summary
+    grouped = text[text.index('id="warnings"'):].split("</table>", 1)[0]
+    assert "<td>check warning</td><td>check warning: PEX1: E &gt; 1</td>" in grouped
+
+
+def test_warnings_are_grouped_per_stage_then_kind():
+    from tyrefit.report.fit_report import grouped_warnings
+
+    rows = grouped_warnings([
+        "stage a: kept at start, not excited (p not varied): X",
+        "sign check failed: Fy for α = +2° should be < 0",
+        "stage b failed: no convergence",
+        "stage a: ended at a bound: Y",
+        "stage a: kept at start, not excited (vx not varied): Z",
+    ])
+    assert rows == [
+        ["a", "kept at start: not excited", "kept at start, not excited (p not varied): X"],
+        ["a", "kept at start: not excited", "kept at start, not excited (vx not varied): Z"],
+        ["a", "at a bound", "ended at a bound: Y"],
+        ["b", "failed", "failed: no convergence"],
+        ["—", "sign check", "sign check failed: Fy for α = +2° should be < 0"]]

@@ -46,3 +46,13 @@ def test_write_page_refuses_an_existing_file(tmp_path):
         html.write_page(path, "<p>y</p>")
     html.write_page(path, "<p>y</p>", overwrite=True)
     assert path.read_text(encoding="utf-8") == "<p>y</p>"
+
+
+def test_details_highlight_and_section_class():
+    block = html.details("Definitions <all>", html.paragraph("x"))
+    assert block.startswith("<details><summary>Definitions &lt;all&gt;</summary><p>")
+    assert block.endswith("</details>")
+    assert html.highlight("1<2") == '<mark class="diff">1&lt;2</mark>'
+    assert html.section("S", ident="s", cls="summary").startswith(
+        '<section id="s" class="summary"><h2>S</h2>')
+    assert html.section("S").startswith("<section><h2>")

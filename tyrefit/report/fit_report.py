@@ -9,6 +9,14 @@ the axis system with sign checks; provenance — into a :class:`FitReport` whose
 keep the arrays they plot. :func:`render_fit_report` turns it into HTML and
 :func:`write_fit_report` writes it (and optionally the figures as a PDF) atomically.
 
+The page reads like an engineer's sheet: a one-screen summary first (tyre, data, model,
+the headline error per channel on every kept row, stage verdicts, the
+:data:`SUMMARY_FINDINGS` most important findings), then the figures, then the tables —
+metrics, parameters, for ``compare`` every tyre's parameters side by side with the
+differences highlighted, the tyre characteristics of :mod:`tyrefit.kpi` at the fit's
+FNOMIN and the data's held loads (definitions folded), the strongly correlated pairs as
+one table — and the warnings grouped per stage and kind (:func:`grouped_warnings`).
+
 The result may be a :class:`~tyrefit.fit.result.FitResult` (the covariance then comes
 from lmfit) or the dict of a result JSON (``tyrefit fit --json``: the covariance is
 rebuilt from the standard errors and correlations it stores), or None: then the report
@@ -19,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import re
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -28,13 +37,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from tyrefit import kpi
 from tyrefit._version import __version__
 from tyrefit.conditioning.levels import same_level_ids
 from tyrefit.conventions import FRAME, GLOSSARY
 from tyrefit.core import TyreModel, as_inputs
 from tyrefit.errors import FitError, InputError, OutputError, did_you_mean
 from tyrefit.fit.data import FitData, inputs_from
-from tyrefit.fit.result import FitResult
+from tyrefit.fit.result import STRONG_CORRELATION, FitResult
 from tyrefit.io.atomic import atomic_path, check_output
 from tyrefit.params import ParameterSet
 from tyrefit.report import html
@@ -50,6 +60,7 @@ from tyrefit.report.views import (
     View,
     condition_label,
     envelope_panels,
+    held_levels,
     panels,
     thinned,
 )
@@ -68,6 +79,10 @@ SIGN_CHECKS = (
      ("kappa_sweep", "kappa", (0.02, 0.08), "alpha", 0.3 * _DEG)),
 )
 OUTPUT_SUFFIXES = (".html", ".htm")
+#: findings shown in the summary (the rest are in the grouped warnings)
+SUMMARY_FINDINGS = 3
+#: two parameter values are the same when they agree to this relative tolerance
+SAME_VALUE = 1e-9
 
 
 @dataclass
@@ -87,6 +102,23 @@ class FitReport:
     parameters: list[list[Any]] = field(default_factory=list)
     parameters_note: str = ""
     provenance: list[tuple[str, str]] = field(default_factory=list)
+    #: per channel on every kept row: [channel, n, RMSE, NRMSE %, R²]
+    headline: list[list[Any]] = field(default_factory=list)
+    #: the most important findings first (summary shows :data:`SUMMARY_FINDINGS`)
+    findings: list[str] = field(default_factory=list)
+    #: strongly correlated pairs: [stage, parameter, partner, r]
+    correlations: list[list[Any]] = field(default_factory=list)
+    #: tyre characteristics: column headers, rows [figure, unit, values...], the raw
+    #: :func:`tyrefit.kpi.characteristics` rows per column, and their notes
+    kpi_headers: list[str] = field(default_factory=list)
+    kpi_table: list[list[Any]] = field(default_factory=list)
+    kpi_rows: list[dict[str, Any]] = field(default_factory=list)
+    kpi_notes: list[str] = field(default_factory=list)
+    #: ``--compare``: headers and rows [parameter, unit, fit, compared...] (HTML cells,
+    #: differences highlighted) and the number of differing cells
+    compare_headers: list[str] = field(default_factory=list)
+    compare_table: list[list[str]] = field(default_factory=list)
+    compare_differences: int = 0
 
     def all_figures(self) -> list[ReportFigure]:
         """Every figure, in page order."""
@@ -195,9 +227,16 @@ def build_fit_report(
     _size_checks(frame, data.metadata, tyres, report.warnings)
     _clipping(model, params, frame, view_panels, report.warnings)
     if doc is not None:
-        report.warnings += _fit_warnings(doc)
+        report.warnings += _fit_warnings(doc) + _check_lines(doc)
         report.stage_metrics = _stage_metrics(doc)
     report.parameters, report.parameters_note = _parameter_table(doc, model, params)
+    if doc is not None:
+        report.headline = _headline(doc)
+        report.correlations = _correlations(doc)
+    report.findings = _findings(doc, report.warnings)
+    _kpi_table(report, frame, Tyre(model, params), compare)
+    if compare:
+        _compare_table(report, doc, model, params, compare)
     report.summary = _summary(doc, data, model, params, report, compare)
     report.provenance = _provenance(doc, data, provenance)
     return report
@@ -574,6 +613,117 @@ def _parameter_table(doc, model, params: ParameterSet) -> tuple[list[list[Any]],
                   f"values; {untouched} other parameters kept their start values.")
 
 
+def _headline(doc) -> list[list[Any]]:
+    """The error of the final parameters on every kept row, per channel."""
+    return [[SYMBOL.get(c, c), m.get("n"), html.number(m.get("rmse")),
+             html.number(m.get("nrmse_pct"), 3), html.number(m.get("r2"), 5)]
+            for c, m in sorted((doc.get("headline") or {}).items(), key=_channel_rank)]
+
+
+def _channel_rank(item: tuple[str, Any]) -> int:
+    """Sort key of a ``(channel, ...)`` pair: the page's channel order, others last."""
+    return CHANNEL_ORDER.index(item[0]) if item[0] in CHANNEL_ORDER else len(CHANNEL_ORDER)
+
+
+def _correlations(doc) -> list[list[Any]]:
+    """Every strongly correlated pair of every stage, strongest first within a stage."""
+    rows = []
+    for stage in doc["stages"]:
+        pairs = sorted(stage.get("strong_correlations") or (), key=lambda c: -abs(c[2]))
+        rows += [[stage["name"], a, b, f"{r:+.4f}"] for a, b, r in pairs]
+    return rows
+
+
+def _check_lines(doc) -> list[str]:
+    """The errors, then the warnings, of the validity check of the fitted parameters."""
+    return [f"check {severity}: {f.get('parameter') or '-'}: {f.get('message', '')}"
+            for severity in ("error", "warning")
+            for f in doc.get("findings") or () if f.get("severity") == severity]
+
+
+def _findings(doc, warnings: Sequence[str]) -> list[str]:
+    """What an engineer must see first, most important first: stages not identified or
+    failed, errors and warnings of the validity check, parameters kept at start because
+    the data lack excitation, the report's own checks, then strong correlations."""
+    if doc is None:
+        return list(warnings)
+    stages = doc["stages"]
+    out = [f"stage {s['name']} {s['status']}: {s.get('reason', '')}".rstrip(": ")
+           for s in stages if s.get("status") in ("failed", "not identified")]
+    checks = _check_lines(doc)
+    out += checks
+    for s in stages:
+        groups: dict[str, list[str]] = {}
+        for h in s.get("held") or ():
+            if h.get("kind") == "not excited":
+                groups.setdefault(h.get("channel") or "a condition", []).append(h["name"])
+        out += [f"stage {s['name']}: kept at start, the data do not vary {channel}: "
+                f"{', '.join(names)}" for channel, names in groups.items()]
+    fit_lines = {*(doc.get("warnings") or ()), *checks}
+    out += [w for w in warnings if w not in fit_lines]
+    for s in stages:
+        strong = s.get("strong_correlations") or ()
+        if strong:
+            a, b, r = max(strong, key=lambda c: abs(c[2]))
+            out.append(f"stage {s['name']}: {len(strong)} parameter pairs correlated above "
+                       f"{STRONG_CORRELATION:g} (strongest {a}–{b}, r = {r:+.3f})")
+    return out
+
+
+def _kpi_table(report: FitReport, frame: pd.DataFrame, fitted: Tyre,
+               compare: Sequence[Tyre]) -> None:
+    """The characteristics of the fitted and each compared tyre side by side, at the
+    fit's FNOMIN and the data's held load levels."""
+    (nominal,) = kpi.resolve_loads(fitted, None)
+    loads = [nominal] + [(f"{fz / 1000:.3g} kN", fz) for fz in held_levels(frame, "fz")
+                         if not math.isclose(fz, nominal[1], rel_tol=0.01)]
+    tyres = [("fit", fitted)] + [(_label(t), t) for t in compare]
+    per_tyre = [kpi.characteristics(t, loads) for _, t in tyres]
+    report.kpi_headers = ["figure", "unit"]
+    report.kpi_rows = []
+    for j, (label, fz) in enumerate(loads):
+        for (name, _), rows in zip(tyres, per_tyre, strict=True):
+            report.kpi_headers.append(f"{name} · {label}"
+                                      + (f" ({fz / 1000:.3g} kN)" if label == "FNOMIN" else ""))
+            report.kpi_rows.append(rows[j])
+    report.kpi_table = [[f.label, f.unit, *(kpi.shown(row, f) for row in report.kpi_rows)]
+                        for f in kpi.FIGURES]
+    notes = [w for _, t in tyres for w in kpi.load_warnings(t, loads)]
+    notes += [f"{name} at {row['load']}: {n}" for (name, _), rows in zip(tyres, per_tyre,
+                                                                          strict=True)
+              for row in rows for n in row["notes"]]
+    report.kpi_notes = notes
+
+
+def _compare_table(report: FitReport, doc, model, params: ParameterSet,
+                   compare: Sequence[Tyre]) -> None:
+    """Every tyre's parameters side by side: those the fit freed and any that differ."""
+    freed = {name for s in (doc or {}).get("stages", ()) if s.get("status") == "fitted"
+             for name in s.get("parameters") or ()}
+
+    def same(name: str, other: ParameterSet) -> bool:
+        return name not in other or math.isclose(params[name], other[name],
+                                                 rel_tol=SAME_VALUE, abs_tol=1e-12)
+
+    names = [n for n in params if n in freed or not all(same(n, t.params) for t in compare)]
+    report.compare_headers = ["parameter", "unit", "fit", *(_label(t) for t in compare)]
+    rows, differences = [], 0
+    for name in names:
+        cells = []
+        for t in compare:
+            if name not in t.params:
+                cells.append("— (not a parameter of this model)")
+            elif same(name, t.params):
+                cells.append(html.escape(f"{t.params[name]:.8g}"))
+            else:
+                cells.append(html.highlight(f"{t.params[name]:.8g}"))
+                differences += 1
+        unit = model.spec[name].unit if name in model.spec else ""
+        rows.append([html.escape(name), html.escape(unit),
+                     html.escape(f"{params[name]:.8g}"), *cells])
+    report.compare_table, report.compare_differences = rows, differences
+
+
 def _bounds(bounds) -> str:
     lo, hi = (None if b is None else float(b) for b in bounds)
     text = ("-inf" if lo is None or math.isinf(lo) else f"{lo:.4g}",
@@ -586,17 +736,31 @@ def _label(tyre: Tyre) -> str:
 
 
 def _summary(doc, data: FitData, model, params, report: FitReport, compare) -> list:
+    """The one-screen summary's key–value rows (the headline and findings beside it)."""
     status = ("no fit result" if doc is None else
-              ("success" if doc.get("success") else "FAILED: a stage did not converge"))
+              ("success" if doc.get("success") else "FAILED: a stage failed or the "
+               "validity check found an error"))
     names = [Path(str(s.get("path"))).name for s in data.sources if s.get("path")]
-    return [("model", f"{model.name} ({model.title})" if model.title else model.name),
-            ("parameters from", str(params.meta.get("source", "the fit"))),
-            ("fit", status),
+    loads = held_levels(data.frame, "fz")
+    meta = data.metadata if isinstance(data.metadata, Mapping) else {}
+    tyre = next((str(meta[k]) for k in ("tyre", "tireid", "tyre_id") if meta.get(k)),
+                Path(str(params.meta["source"])).name if params.meta.get("source")
+                else f"fitted {model.name} parameters")
+    rows = [("tyre", tyre),
+            ("model", f"{model.name} ({model.title})" if model.title else model.name),
             ("data", f"{', '.join(names) or 'in memory'}: {len(data.frame)} conditioned "
-                     "points"),
-            ("channels shown", ", ".join(SYMBOL[c] for c in report.channels) or "none"),
-            ("compared with", ", ".join(_label(t) for t in compare) or "—"),
-            ("warnings", str(len(report.warnings)))]
+                     "points" + (f"; loads {', '.join(f'{fz / 1000:.3g}' for fz in loads)}"
+                                 " kN" if loads else "")),
+            ("fit", status)]
+    if doc is not None:
+        counts = {v: sum(s.get("status") == v for s in doc["stages"])
+                  for v in ("fitted", "not identified", "skipped", "failed")}
+        rows.append(("stages", ", ".join(f"{n} {v}" for v, n in counts.items()
+                                         if n or v != "failed")))
+    rows += [("channels shown", ", ".join(SYMBOL[c] for c in report.channels) or "none"),
+             ("compared with", ", ".join(_label(t) for t in compare) or "—"),
+             ("warnings", str(len(report.warnings)))]
+    return rows
 
 
 def _provenance(doc, data: FitData, extra: Mapping[str, Any] | None) -> list[tuple[str, str]]:
@@ -629,33 +793,9 @@ def _provenance(doc, data: FitData, extra: Mapping[str, Any] | None) -> list[tup
 
 
 def render_fit_report(report: FitReport) -> str:
-    """The report as one HTML document (images inline as base64 PNG, no script)."""
-    body = [html.table(["", ""], report.summary)]
-    body.append(html.section("Axis system and sign checks", html.paragraph(
-        f"All quantities are in {FRAME} (TYDEX W-axis): x forward, y left, z up, so a "
-        "loaded tyre has Fz > 0; SI units, angles in degrees on the plots. For positive "
-        "slips: Fy < 0 for α > 0, Mz > 0 (aligning) for small α > 0, Fx > 0 (driving) for "
-        "κ > 0. κ = (ΩR_e − V_x)/|V_x|, tan α = V_sy/|V_x|."),
-        html.table(["check", "expected", "model (nominal load)", "data (median)", "ok"],
-                   [[c["check"], c["expected"], html.number(c["model"]),
-                     html.number(c["data"]), html.status("pass" if c["ok"] else "fail")]
-                    for c in report.sign_checks], numeric=(2, 3), raw=(4,)),
-        ident="axes"))
-    if report.warnings or report.notes:
-        body.append(html.section("Warnings and notes",
-                                 html.bullet_list(report.warnings, "warning"),
-                                 html.bullet_list(report.notes, "note"), ident="warnings"))
-    metrics = []
-    if report.stage_metrics:
-        metrics.append(html.section("Per stage (on each stage's own points)", html.table(
-            ["stage", "title", "status", "channel", "n", "RMSE", "NRMSE [% of peak]", "R²"],
-            report.stage_metrics, numeric=(4, 5, 6, 7)), level=3))
-    if report.point_metrics:
-        metrics.append(html.section("On the plotted points", html.table(
-            ["channel", "model", "n", "RMSE", "NRMSE [% of peak]", "R²"],
-            report.point_metrics, numeric=(2, 3, 4, 5)), level=3))
-    if metrics:
-        body.append(html.section("Metrics", *metrics, ident="metrics"))
+    """The report as one HTML document (images inline as base64 PNG, no script): the
+    summary, then the figures, then the tables and the grouped warnings."""
+    body = [_render_summary(report)]
     for channel in report.channels:
         figures = report.figures.get(f"curves:{channel}", [])
         if not figures:
@@ -675,15 +815,126 @@ def render_fit_report(report: FitReport) -> str:
             "Fy against Fx along each slip-ratio sweep, one line per slip angle: data "
             "points and model curves."), _figure_block(report.figures["envelope"]),
             ident="envelopes"))
+    body += _render_tables(report)
+    body.append(html.section("Provenance", html.table(["", ""], report.provenance),
+                             ident="provenance"))
+    return html.page(report.title, body)
+
+
+def _render_summary(report: FitReport) -> str:
+    parts = [html.table(["", ""], report.summary)]
+    if report.headline:
+        parts.append(html.section("Error on every kept row (final parameters)", html.table(
+            ["channel", "n", "RMSE", "NRMSE [% of peak]", "R²"], report.headline,
+            numeric=(1, 2, 3, 4)), level=3))
+    shown = report.findings[:SUMMARY_FINDINGS]
+    more = len(report.findings) - len(shown)
+    parts.append(html.section(
+        "Most important findings",
+        html.bullet_list(shown, "warning") if shown else html.paragraph(
+            "nothing to flag: every stage fitted, no check finding, no warning", "note"),
+        html.paragraph(f"{more} more in the warnings below", "note") if more > 0 else "",
+        level=3))
+    return html.section("Summary", *parts, ident="summary", cls="summary")
+
+
+def _render_tables(report: FitReport) -> list[str]:
+    """The tables after the figures: metrics, parameters, comparison, characteristics,
+    correlations, grouped warnings and notes, axis system."""
+    body = []
+    metrics = []
+    if report.stage_metrics:
+        metrics.append(html.section("Per stage (on each stage's own points)", html.table(
+            ["stage", "title", "status", "channel", "n", "RMSE", "NRMSE [% of peak]", "R²"],
+            report.stage_metrics, numeric=(4, 5, 6, 7)), level=3))
+    if report.point_metrics:
+        metrics.append(html.section("On the plotted points", html.table(
+            ["channel", "model", "n", "RMSE", "NRMSE [% of peak]", "R²"],
+            report.point_metrics, numeric=(2, 3, 4, 5)), level=3))
+    if metrics:
+        body.append(html.section("Metrics", *metrics, ident="metrics"))
     if report.parameters:
         body.append(html.section("Parameters", html.paragraph(report.parameters_note),
                                  html.table(["parameter", "value", "standard error",
                                              "relative", "bounds", "unit", "status",
                                              "changed from start"], report.parameters,
                                             numeric=(1, 2, 3)), ident="parameters"))
-    body.append(html.section("Provenance", html.table(["", ""], report.provenance),
-                             ident="provenance"))
-    return html.page(report.title, body)
+    if report.compare_headers:
+        n = len(report.compare_headers)
+        body.append(html.section("Parameters of every tyre", html.paragraph(
+            "The parameters the fit freed and any that differ between the tyres; values "
+            f"that differ from the fit are highlighted ({report.compare_differences})."),
+            html.table(report.compare_headers, report.compare_table,
+                       numeric=tuple(range(2, n)), raw=tuple(range(n))),
+            ident="compare-parameters"))
+    if report.kpi_headers:
+        n = len(report.kpi_headers)
+        body.append(html.section(
+            "Tyre characteristics", html.paragraph(
+                "From each model through the virtual flat track at zero slip, zero camber, "
+                "the tyre's nominal speed and pressure (tyrefit kpi), at the fit's FNOMIN "
+                "and the data's held loads."),
+            html.table(report.kpi_headers, report.kpi_table, numeric=tuple(range(2, n))),
+            html.bullet_list(report.kpi_notes, "note"),
+            html.details("Definitions", html.table(
+                ["figure", "definition"], [[f.label, f.definition] for f in kpi.FIGURES])),
+            ident="kpi"))
+    if report.correlations:
+        body.append(html.section("Parameter correlations", html.paragraph(
+            f"Pairs correlated above |r| = {STRONG_CORRELATION:g} (near-singular: the data "
+            "determine their combination, not each one)."), html.table(
+            ["stage", "parameter", "partner", "r"], report.correlations, numeric=(3,),
+            attrs={"class": "correlations"}), ident="correlations"))
+    if report.warnings or report.notes:
+        body.append(html.section(
+            "Warnings and notes", html.table(["stage", "kind", "warning"],
+                                             grouped_warnings(report.warnings))
+            if report.warnings else "",
+            html.bullet_list(report.notes, "note"), ident="warnings"))
+    body.append(html.section("Axis system and sign checks", html.paragraph(
+        f"All quantities are in {FRAME} (TYDEX W-axis): x forward, y left, z up, so a "
+        "loaded tyre has Fz > 0; SI units, angles in degrees on the plots. For positive "
+        "slips: Fy < 0 for α > 0, Mz > 0 (aligning) for small α > 0, Fx > 0 (driving) for "
+        "κ > 0. κ = (ΩR_e − V_x)/|V_x|, tan α = V_sy/|V_x|."),
+        html.table(["check", "expected", "model (nominal load)", "data (median)", "ok"],
+                   [[c["check"], c["expected"], html.number(c["model"]),
+                     html.number(c["data"]), html.status("pass" if c["ok"] else "fail")]
+                    for c in report.sign_checks], numeric=(2, 3), raw=(4,)),
+        ident="axes"))
+    return body
+
+
+#: (kind, pattern) of a warning, first match wins
+_WARNING_KINDS = (
+    ("check error", "check error:"),
+    ("check warning", "check warning:"),
+    ("sign check", "sign check"),
+    ("kept at start: not excited", "kept at start, not excited"),
+    ("kept at start: not identified", "kept at start, not identified"),
+    ("at a bound", "at a bound"),
+    ("correlation", "correlated above"),
+    ("skipped", "was skipped"),
+    ("failed", "failed"),
+    ("not identified", "not identified"),
+    ("tyre size", "another tyre size"),
+    ("valid range", "valid range"),
+    ("parameters differ", "differ from the fit result"),
+)
+_STAGE_PREFIX = re.compile(r"^stage (\S+?)(?::\s*|\s+)(.*)$", re.DOTALL)
+
+
+def grouped_warnings(warnings: Sequence[str]) -> list[list[str]]:
+    """Rows ``[stage, kind, warning]``: the warnings grouped per stage (in order of first
+    appearance; ``—`` for the report's own checks, last) and kind."""
+    groups: dict[tuple[str, str], list[str]] = {}
+    for text in warnings:
+        match = _STAGE_PREFIX.match(text)
+        stage, rest = (match.group(1), match.group(2)) if match else ("—", text)
+        kind = next((k for k, pattern in _WARNING_KINDS if pattern in text), "other")
+        groups.setdefault((stage, kind), []).append(rest)
+    first = {stage: i for i, (stage, _) in reversed(list(enumerate(groups)))}
+    keys = sorted(groups, key=lambda k: (k[0] == "—", first[k[0]]))
+    return [[stage, kind, line] for stage, kind in keys for line in groups[(stage, kind)]]
 
 
 def _figure_block(figures: Sequence[ReportFigure]) -> str:

@@ -42,6 +42,8 @@ code, pre { font-family: ui-monospace, "SFMono-Regular", Menlo, monospace; font-
 pre { background: #f6f8fa; padding: 0.5em; overflow-x: auto; white-space: pre-wrap; }
 details { margin: 0.3em 0; }
 summary { cursor: pointer; }
+mark.diff { background: #ffe08a; padding: 0 0.2em; }
+section.summary { background: #fafbfc; border: 1px solid #ddd; padding: 0.2em 1em 0.6em; }
 """
 
 
@@ -100,11 +102,22 @@ def bullet_list(items: Iterable[str], cls: str | None = None) -> str:
             + "".join(f"<li>{escape(i)}</li>" for i in items) + "</ul>")
 
 
-def section(title: str, *parts: str, level: int = 2, ident: str | None = None) -> str:
-    """A heading followed by HTML ``parts``."""
-    anchor = f' id="{escape(ident)}"' if ident else ""
+def section(title: str, *parts: str, level: int = 2, ident: str | None = None,
+            cls: str | None = None) -> str:
+    """A heading followed by HTML ``parts`` (``cls``: the section's CSS class)."""
+    anchor = attributes({k: v for k, v in (("id", ident), ("class", cls)) if v})
     return f"<section{anchor}><h{level}>{escape(title)}</h{level}>" + "".join(parts) + \
         "</section>"
+
+
+def details(title: str, *parts: str) -> str:
+    """A collapsible block (closed): ``title`` always shown, HTML ``parts`` on opening."""
+    return f"<details><summary>{escape(title)}</summary>" + "".join(parts) + "</details>"
+
+
+def highlight(text: Any) -> str:
+    """Escaped ``text`` marked as a difference (``<mark class="diff">``)."""
+    return f'<mark class="diff">{escape(text)}</mark>'
 
 
 def status(text: str) -> str:

@@ -259,3 +259,14 @@ def envelope_panels(frame: pd.DataFrame) -> list[Panel]:
                               else "α = 0°", line_rows, curve_grid(line_rows, "kappa")))
         out.append(Panel(condition_label(condition), condition, tuple(lines)))
     return out
+
+
+def held_levels(frame: pd.DataFrame, channel: str) -> list[float]:
+    """The held levels of ``channel`` over the segments of ``frame`` [SI], ascending: the
+    segments' held levels (or medians) grouped at the level detector's resolution."""
+    if frame.empty or channel not in frame or "segment" not in frame:
+        return []
+    table, _ = _condition_keys(frame, (channel,))
+    values = table[channel].to_numpy(dtype=float)
+    ids = same_level_ids(values, channel)
+    return [float(np.median(values[ids == k])) for k in range(int(ids.max(initial=-1)) + 1)]
