@@ -363,3 +363,10 @@ def test_warnings_are_grouped_per_stage_then_kind():
         ["a", "at a bound", "ended at a bound: Y"],
         ["b", "failed", "failed: no convergence"],
         ["—", "sign check", "sign check failed: Fy for α = +2° should be < 0"]]
+
+
+def test_parameter_table_has_start_change_and_verdict(run, report):
+    row = next(r for r in report.parameters if r[0] == "CALPHA")
+    start, value = run.result.start["CALPHA"], run.result.params["CALPHA"]
+    assert row[6] == "fitted (pure_slip)" and row[7] == f"{start:.6g}"
+    assert row[8] == f"{value - start:+.4g} ({100 * (value - start) / start:+.3g} %)"

@@ -574,7 +574,7 @@ def _parameter_table(doc, model, params: ParameterSet) -> tuple[list[list[Any]],
     spec = model.spec
     if doc is None:
         rows = [[n, f"{params[n]:.8g}", "—", "—", _bounds(spec[n].bounds), spec[n].unit,
-                 "value from the model file", "—"] for n in params]
+                 "value from the model file", "—", "—"] for n in params]
         return rows, "No fit result: the values of the model file, with their bounds."
     fitted: dict[str, tuple[str, Mapping[str, Any]]] = {}
     frozen: dict[str, tuple[str, str]] = {}
@@ -604,10 +604,10 @@ def _parameter_table(doc, model, params: ParameterSet) -> tuple[list[list[Any]],
             state = (f"frozen ({stage}): {why.removeprefix('frozen at start value: ')}"
                      if stage else why)
             bounds, err_text, rel = _bounds(spec[name].bounds), "—", "—"
-        change = (f"{changed[name]['start']:.6g} → {changed[name]['fitted']:.6g}"
-                  if name in changed else "no")
+        start = (changed[name]["start"] if name in changed
+                 else (doc.get("start") or {}).get(name, value))
         rows.append([name, f"{value:.8g}", err_text, rel, bounds, spec[name].unit, state,
-                     change])
+                     f"{start:.6g}", _change(start, value) if name in changed else "no"])
     untouched = len(spec) - len(names)
     return rows, (f"Every parameter a stage fitted or froze, or that changed from the start "
                   f"values; {untouched} other parameters kept their start values.")
@@ -722,6 +722,12 @@ def _compare_table(report: FitReport, doc, model, params: ParameterSet,
         rows.append([html.escape(name), html.escape(unit),
                      html.escape(f"{params[name]:.8g}"), *cells])
     report.compare_table, report.compare_differences = rows, differences
+
+
+def _change(start: float, value: float) -> str:
+    """``value - start`` and, for a non-zero start, the same in per cent of it."""
+    delta = value - start
+    return f"{delta:+.4g}" + (f" ({100 * delta / start:+.3g} %)" if start else "")
 
 
 def _bounds(bounds) -> str:
@@ -845,7 +851,7 @@ def _render_tables(report: FitReport) -> list[str]:
     metrics = []
     if report.stage_metrics:
         metrics.append(html.section("Per stage (on each stage's own points)", html.table(
-            ["stage", "title", "status", "channel", "n", "RMSE", "NRMSE [% of peak]", "R²"],
+            ["stage", "title", "verdict", "channel", "n", "RMSE", "NRMSE [% of peak]", "R²"],
             report.stage_metrics, numeric=(4, 5, 6, 7)), level=3))
     if report.point_metrics:
         metrics.append(html.section("On the plotted points", html.table(
@@ -856,9 +862,9 @@ def _render_tables(report: FitReport) -> list[str]:
     if report.parameters:
         body.append(html.section("Parameters", html.paragraph(report.parameters_note),
                                  html.table(["parameter", "value", "standard error",
-                                             "relative", "bounds", "unit", "status",
-                                             "changed from start"], report.parameters,
-                                            numeric=(1, 2, 3)), ident="parameters"))
+                                             "relative", "bounds", "unit", "verdict",
+                                             "start", "change"], report.parameters,
+                                            numeric=(1, 2, 3, 7, 8)), ident="parameters"))
     if report.compare_headers:
         n = len(report.compare_headers)
         body.append(html.section("Parameters of every tyre", html.paragraph(
